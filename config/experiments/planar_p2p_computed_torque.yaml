@@ -1,0 +1,23 @@
+# Seed 001 section V: point-to-point move of the planar stage in 70 ms, PID computed torque at 2 kHz.
+name: planar_p2p_computed_torque
+robot: planar2dof
+controller:
+  scheme: computed_torque
+  gains: planar2dof_computed_torque
+trajectory:
+  type: p2p_quintic
+  interpolation: joint          # seed 001: two 5th-order actuator profiles from IK of the end points
+  waypoints:                    # [m] end-effector G = (x, y)
+    - [0.1095, 0.073246]
+    - [0.117, 0.074372]
+  segment_duration_s: 0.070
+rate_hz: 2000.0                 # seed 001 section V: DSP sampling at 2 kHz
+duration_s: 0.200               # 70 ms motion + 130 ms to settle and measure the end point
+command_delay_steps: 0
+timing: lockstep
+metrics:
+  settling_band_m: 1.0e-5       # seed 001 section V: +-10 um required end-point accuracy
+  endpoint_window_s: 0.010      # end-point error = largest |error| over the last 10 ms
+paper:                          # seed 001 Table II (planar manipulator, measured by laser)
+  settling_time_ms: {x: 34.4, y: 36.8}
+  endpoint_error_um: {x: 1.82, y: 2.73}

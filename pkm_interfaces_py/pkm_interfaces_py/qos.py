@@ -1,0 +1,54 @@
+"""QoS profiles of the loop.
+
+Loop topics are RELIABLE + TRANSIENT_LOCAL with a deep history: a node or recorder that
+matches late still receives every sample its peers published, so start order does not
+matter and nothing is lost. Readers of our writers may be VOLATILE (a user's own node with
+default QoS): that combination is compatible. The plant's command reader is VOLATILE so a
+user's controller with default QoS can drive it.
+"""
+
+from __future__ import annotations
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+LOOP_DEPTH = 10000
+
+LOOP = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=LOOP_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
+COMMAND_READER = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=LOOP_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+DIAGNOSTICS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=100,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
+
+def offered_qos_for_bag(profile: QoSProfile):  # noqa: ANN201 - rosbags.interfaces.Qos
+    """The rosbags Qos record of ``profile`` (what rosbag2 v9 stores as offered QoS)."""
+    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                    QosReliability, QosTime)
+
+    never = QosTime(0x7FFFFFFF, 0xFFFFFFFF)  # rosbag2's "infinite" duration
+    return Qos(
+        history=QosHistory(int(profile.history)),
+        depth=profile.depth,
+        reliability=QosReliability(int(profile.reliability)),
+        durability=QosDurability(int(profile.durability)),
+        deadline=never,
+        lifespan=never,
+        liveliness=QosLiveliness(int(profile.liveliness)),
+        liveliness_lease_duration=never,
+        avoid_ros_namespace_conventions=False,
+    )

@@ -1,0 +1,44 @@
+"""Topic names of the control loop (absolute; remap them with ROS remapping rules)."""
+
+from __future__ import annotations
+
+CLOCK = "/clock"  # rosgraph_msgs/Clock, plant -> all (decimated)
+ENCODER_STATE = "/pkm/encoder_state"  # sensor_msgs/JointState, plant -> controllers
+REFERENCE_JOINT = "/pkm/reference/joint"  # trajectory_msgs/JointTrajectory chunks, actuator space
+REFERENCE_TASK = "/pkm/reference/task"  # trajectory_msgs/JointTrajectory chunks, task names
+TRUTH_POSE = "/pkm/truth/pose"  # geometry_msgs/PoseStamped, plant -> metrics, RViz
+TRUTH_TWIST = "/pkm/truth/twist"  # geometry_msgs/TwistStamped
+TRUTH_ACTUATORS = "/pkm/truth/actuators"  # sensor_msgs/JointState: exact q, q_dot, applied effort
+CONTROLLER_STATE = "/pkm/controller/state"  # sensor_msgs/JointState: scheme internals (estimates)
+DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/DiagnosticArray, all nodes, low rate
+
+_COMMAND = {
+    "force": "/pkm/command/force",  # sensor_msgs/JointState effort [N]
+    "torque": "/pkm/command/torque",  # effort [N*m]
+    "voltage": "/pkm/command/voltage",  # effort [V]
+}
+
+
+def command_topic(command_kind: str) -> str:
+    """Command topic for ``force``, ``torque`` or ``voltage`` actuators."""
+    try:
+        return _COMMAND[command_kind]
+    except KeyError:
+        raise ValueError(f"unknown command kind {command_kind!r} (expected one of "
+                         f"{', '.join(_COMMAND)})") from None
+
+
+def loop_topics(command_kind: str) -> dict[str, str]:
+    """Every topic a run records: name -> message type (rosbag2 type string)."""
+    return {
+        CLOCK: "rosgraph_msgs/msg/Clock",
+        ENCODER_STATE: "sensor_msgs/msg/JointState",
+        command_topic(command_kind): "sensor_msgs/msg/JointState",
+        REFERENCE_JOINT: "trajectory_msgs/msg/JointTrajectory",
+        REFERENCE_TASK: "trajectory_msgs/msg/JointTrajectory",
+        TRUTH_POSE: "geometry_msgs/msg/PoseStamped",
+        TRUTH_TWIST: "geometry_msgs/msg/TwistStamped",
+        TRUTH_ACTUATORS: "sensor_msgs/msg/JointState",
+        CONTROLLER_STATE: "sensor_msgs/msg/JointState",
+        DIAGNOSTICS: "diagnostic_msgs/msg/DiagnosticArray",
+    }

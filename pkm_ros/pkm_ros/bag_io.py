@@ -1,0 +1,127 @@
+"""Read a run's rosbag2 bag back into a RunRecord (rosbags only: no rclpy needed).
+
+Rows are the encoder-state stamps; every other topic is matched to them by stamp, and a
+sample re-published for liveness (same stamp twice) counts once.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
+
+from pkm_interfaces_py import topics
+from pkm_interfaces_py.task_pose import position_quaternion_to_task
+from pkm_ros.core.errors import PkmError
+from pkm_ros.core.record import RunRecord
+
+NS = 1_000_000_000
+
+
+class BagError(PkmError):
+    """A path is not a readable pkm bag."""
+
+
+def open_reader(path: Path) -> Reader:
+    """Open a bag directory, turning rosbags' errors into one-line BagErrors."""
+    path = Path(path)
+    if not path.exists():
+        raise BagError(f"bag not found: {path}")
+    if not (path / "metadata.yaml").is_file():
+        raise BagError(f"{path} is not a rosbag2 bag (no metadata.yaml)")
+    try:
+        reader = Reader(path)
+        reader.open()
+    except Exception as error:  # rosbags raises several unrelated types for broken bags
+        raise BagError(f"cannot read bag {path}: {error}") from None
+    return reader
+
+
+def custom_data(path: Path) -> dict[str, str]:
+    """The bag's custom metadata (pkm stores the experiment path and robot there)."""
+    reader = open_reader(path)
+    try:
+        return dict(reader.custom_data)
+    finally:
+        reader.close()
+
+
+def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> RunRecord:
+    """Decode a bag's loop topics into a RunRecord."""
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    command = topics.command_topic(command_kind)
+    wanted = {topics.ENCODER_STATE, command, topics.REFERENCE_JOINT, topics.REFERENCE_TASK,
+              topics.TRUTH_POSE, topics.TRUTH_ACTUATORS, topics.DIAGNOSTICS}
+    status: dict[str, str] = {}
+    per_topic: dict[str, dict[int, object]] = {name: {} for name in wanted}
+    names: tuple[str, ...] = ()
+    reader = open_reader(path)
+    try:
+        connections = [c for c in reader.connections if c.topic in wanted]
+        for connection, _, raw in reader.messages(connections=connections):
+            msg = typestore.deserialize_cdr(raw, connection.msgtype)
+            store = per_topic[connection.topic]
+            if connection.topic == topics.DIAGNOSTICS:
+                status.update(plant_final_status(msg))
+            elif connection.topic in (topics.REFERENCE_JOINT, topics.REFERENCE_TASK):
+                t0 = msg.header.stamp.sec * NS + msg.header.stamp.nanosec
+                for point in msg.points:
+                    t = t0 + point.time_from_start.sec * NS + point.time_from_start.nanosec
+                    store.setdefault(t, point)
+            else:
+                t = msg.header.stamp.sec * NS + msg.header.stamp.nanosec
+                store.setdefault(t, msg)
+                if connection.topic == topics.ENCODER_STATE and not names:
+                    names = tuple(msg.name)
+    finally:
+        reader.close()
+    stamps = sorted(per_topic[topics.ENCODER_STATE])
+    if not stamps:
+        raise BagError(f"bag {path} holds no {topics.ENCODER_STATE} messages")
+
+    def rows(topic: str, field: str, width: int) -> np.ndarray:
+        out = np.full((len(stamps), width), np.nan)
+        store = per_topic[topic]
+        for i, t in enumerate(stamps):
+            msg = store.get(t)
+            if msg is not None and len(getattr(msg, field)):
+                out[i] = getattr(msg, field)
+        return out
+
+    n_act, n_task = len(names), len(task_names)
+    truth_X = np.full((len(stamps), n_task), np.nan)
+    for i, t in enumerate(stamps):
+        pose = per_topic[topics.TRUTH_POSE].get(t)
+        if pose is not None:
+            p, o = pose.pose.position, pose.pose.orientation
+            truth_X[i] = position_quaternion_to_task(task_names, (p.x, p.y, p.z),
+                                                     (o.x, o.y, o.z, o.w))
+    effort = rows(topics.TRUTH_ACTUATORS, "effort", n_act)
+    return RunRecord(
+        t_s=np.array(stamps, dtype=float) * 1e-9,
+        encoder=rows(topics.ENCODER_STATE, "position", n_act),
+        command=rows(command, "effort", n_act),
+        reference_q=rows(topics.REFERENCE_JOINT, "positions", n_act),
+        reference_q_dot=rows(topics.REFERENCE_JOINT, "velocities", n_act),
+        reference_X=rows(topics.REFERENCE_TASK, "positions", n_task),
+        truth_X=truth_X,
+        truth_q=rows(topics.TRUTH_ACTUATORS, "position", n_act),
+        truth_q_dot=rows(topics.TRUTH_ACTUATORS, "velocity", n_act),
+        effort=effort,
+        loop_gap_m=np.full(len(stamps), float(status.get("max_loop_closure_gap_m", "nan"))),
+        actuator_names=names,
+        task_names=task_names,
+        status=status,
+    )
+
+
+def plant_final_status(msg: object) -> dict[str, str]:
+    """The plant's end-of-run status (level, message, summary values), or {} for others."""
+    for status in msg.status:  # type: ignore[attr-defined]
+        if status.name == "plant" and status.message != "started" and status.level in (0, 2):
+            values = {kv.key: kv.value for kv in status.values}
+            return {"level": "OK" if status.level == 0 else "ERROR", "message": status.message,
+                    **values}
+    return {}

@@ -1,0 +1,1 @@
+"""Pure-Python core: robots, plant, controllers, trajectories, metrics. Never imports rclpy."""

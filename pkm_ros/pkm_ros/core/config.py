@@ -1,0 +1,137 @@
+"""YAML loading with one-line errors, and the lookup of named configs in `config/`.
+
+Robot YAML stores every physical value as ``{value, unit, source}``; `physical` reads one and
+checks its unit, so a parameter without unit or source cannot enter a model.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from pkm_ros.core.errors import ConfigError
+
+CONFIG_KINDS = ("robots", "controllers", "experiments")
+
+
+def config_dir() -> Path:
+    """Return the directory holding robots/, controllers/ and experiments/.
+
+    Order: ``$PKM_CONFIG_DIR``; the source checkout (``<repo>/config``); the installed share
+    directory of an ament/colcon install (``<prefix>/share/pkm_ros/config``).
+    """
+    env = os.environ.get("PKM_CONFIG_DIR")
+    if env:
+        return Path(env)
+    checkout = Path(__file__).resolve().parents[3] / "config"
+    if (checkout / "robots").is_dir():
+        return checkout
+    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+        shared = Path(prefix) / "share" / "pkm_ros" / "config"
+        if prefix and (shared / "robots").is_dir():
+            return shared
+    raise ConfigError(
+        "cannot find the pkm config directory: set PKM_CONFIG_DIR or run from a checkout"
+    )
+
+
+def resolve(kind: str, name_or_path: str | os.PathLike[str]) -> Path:
+    """Find a config file by name in ``config/<kind>/`` or by path.
+
+    Args:
+        kind: One of ``robots``, ``controllers``, ``experiments``.
+        name_or_path: A bare name (``planar2dof``) or a path to a YAML file.
+
+    Raises:
+        ConfigError: The file does not exist; the message lists the known names.
+    """
+    text = str(name_or_path)
+    path = Path(text)
+    if path.suffix in (".yaml", ".yml") or os.sep in text:
+        if not path.is_file():
+            raise ConfigError(f"{kind[:-1]} file not found: {text}")
+        return path
+    directory = config_dir() / kind
+    candidate = directory / f"{text}.yaml"
+    if candidate.is_file():
+        return candidate
+    known = ", ".join(sorted(p.stem for p in directory.glob("*.yaml"))) or "none"
+    raise ConfigError(f"unknown {kind[:-1]} '{text}' (known: {known})")
+
+
+def load_yaml(path: Path) -> dict[str, Any]:
+    """Read a YAML mapping, turning parser errors into a one-line ConfigError."""
+    try:
+        with open(path, encoding="utf-8") as stream:
+            data = yaml.safe_load(stream)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(f"malformed YAML in {path}{where}: {getattr(error, 'problem', error)}") from None
+    except OSError as error:
+        raise ConfigError(f"cannot read {path}: {error.strerror}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping at the top level")
+    return data
+
+
+def section(data: Mapping[str, Any], key: str, where: str) -> dict[str, Any]:
+    """Return the mapping ``data[key]`` or raise naming ``where.key``."""
+    value = data.get(key)
+    if not isinstance(value, dict):
+        raise ConfigError(f"{where}.{key}: missing or not a mapping")
+    return value
+
+
+def number(data: Mapping[str, Any], key: str, where: str, *, positive: bool = False,
+           default: float | None = None) -> float:
+    """Return ``data[key]`` as a finite float.
+
+    Args:
+        data: The mapping to read.
+        key: Field name.
+        where: Dotted path of ``data`` for the error message.
+        positive: Require a value > 0.
+        default: Value used when the key is absent; None makes the key required.
+    """
+    if key not in data:
+        if default is None:
+            raise ConfigError(f"{where}.{key}: missing")
+        return default
+    value = data[key]
+    if isinstance(value, str):
+        # PyYAML (YAML 1.1) reads exponents without a sign, e.g. 1.0e8, as strings.
+        try:
+            value = float(value)
+        except ValueError:
+            pass
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{where}.{key}: expected a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ConfigError(f"{where}.{key}: must be finite, got {value}")
+    if positive and value <= 0.0:
+        raise ConfigError(f"{where}.{key}: must be > 0, got {value}")
+    return value
+
+
+def physical(params: Mapping[str, Any], key: str, unit: str, where: str = "parameters",
+             *, positive: bool = False) -> float:
+    """Read a ``{value, unit, source}`` entry and check that its unit is ``unit``.
+
+    Raises:
+        ConfigError: The entry is missing, has another unit, or has no source.
+    """
+    entry = params.get(key)
+    if not isinstance(entry, dict):
+        raise ConfigError(f"{where}.{key}: missing (expected {{value, unit, source}})")
+    if entry.get("unit") != unit:
+        raise ConfigError(f"{where}.{key}.unit: expected '{unit}', got {entry.get('unit')!r}")
+    if not str(entry.get("source", "")).strip():
+        raise ConfigError(f"{where}.{key}.source: every physical parameter needs a source")
+    return number(entry, "value", f"{where}.{key}", positive=positive)

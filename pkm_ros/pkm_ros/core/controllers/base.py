@@ -1,0 +1,110 @@
+"""Interface of a control scheme and the checks every scheme shares."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any, ClassVar, Generic, TypeVar
+
+import numpy as np
+
+from pkm_ros.core.errors import ConfigError, PkmError
+from pkm_ros.core.robots.base import Robot
+from pkm_ros.core.types import Measurement, Reference
+
+ConfigT = TypeVar("ConfigT")
+
+
+class ControllerInputError(PkmError):
+    """A controller was given a non-finite input or a non-increasing time."""
+
+
+class Controller(ABC, Generic[ConfigT]):
+    """A discrete-time control law ``u_k = update(t_k, measurement_k, reference_k)``.
+
+    Attributes:
+        scheme: Name of the scheme (its module name).
+        robot: The robot, whose paper model the law may use.
+        config: The typed gains in force.
+        period_s: Nominal sample period Ts [s].
+    """
+
+    scheme: ClassVar[str]
+
+    def __init__(self, robot: Robot, config: ConfigT, period_s: float) -> None:
+        if not np.isfinite(period_s) or period_s <= 0.0:
+            raise ConfigError(f"controller period must be > 0 s, got {period_s}")
+        self.robot = robot
+        self.period_s = float(period_s)
+        self.config = config
+        self._last_t: float | None = None
+        self._u = np.zeros(robot.n_actuators)
+        self.set_config(config)
+        self.reset()
+
+    @classmethod
+    @abstractmethod
+    def config_from_mapping(cls, data: dict[str, Any], where: str, robot: Robot) -> ConfigT:
+        """Typed, validated gains from a YAML / ROS-parameter mapping."""
+
+    @staticmethod
+    @abstractmethod
+    def config_to_mapping(config: ConfigT) -> dict[str, Any]:
+        """Flat mapping of ROS-parameter-compatible values (inverse of config_from_mapping)."""
+
+    def set_config(self, config: ConfigT) -> None:
+        """Replace the gains (already validated); the controller's state is kept."""
+        self.config = config
+
+    def reset(self) -> None:
+        """Forget all internal state (integrators, previous samples)."""
+        self._last_t = None
+        self._u[:] = 0.0
+
+    @abstractmethod
+    def update(self, t: float, measurement: Measurement, reference: Reference) -> np.ndarray:
+        """Command for time ``t`` [s] (forces N, torques N*m or voltages V)."""
+
+    def _step_period(self, t: float, measurement: Measurement, reference: Reference) -> float:
+        """Validate the inputs and return the elapsed time since the previous update [s]."""
+        if not np.isfinite(t):
+            raise ControllerInputError(f"non-finite time {t}")
+        if not np.all(np.isfinite(measurement.position)):
+            raise ControllerInputError("measurement has NaN or inf positions")
+        if not (np.all(np.isfinite(reference.position)) and np.all(np.isfinite(reference.velocity))
+                and np.all(np.isfinite(reference.acceleration))):
+            raise ControllerInputError("reference has NaN or inf values")
+        if self._last_t is None:
+            dt = self.period_s
+        else:
+            dt = t - self._last_t
+            if dt <= 0.0:
+                raise ControllerInputError(
+                    f"time must increase: t = {t:.9f} s after {self._last_t:.9f} s")
+        self._last_t = t
+        return dt
+
+
+def per_joint(data: dict[str, Any], key: str, where: str, n: int, *,
+              minimum: float | None = 0.0, default: float | None = None) -> np.ndarray:
+    """Read a gain given as one number (all joints) or a list of ``n`` numbers."""
+    if key not in data:
+        if default is None:
+            raise ConfigError(f"{where}.{key}: missing")
+        return np.full(n, float(default))
+    raw = data[key]
+    values = np.atleast_1d(np.asarray(raw, dtype=object))
+    try:
+        array = np.array([float(v) for v in values], dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{where}.{key}: expected a number or a list of numbers, got {raw!r}") from None
+    if isinstance(raw, bool) or any(isinstance(v, bool) for v in values):
+        raise ConfigError(f"{where}.{key}: expected numbers, got {raw!r}")
+    if array.size == 1:
+        array = np.full(n, array[0])
+    if array.size != n:
+        raise ConfigError(f"{where}.{key}: expected 1 or {n} values, got {array.size}")
+    if not np.all(np.isfinite(array)):
+        raise ConfigError(f"{where}.{key}: values must be finite, got {raw!r}")
+    if minimum is not None and np.any(array < minimum):
+        raise ConfigError(f"{where}.{key}: values must be >= {minimum:g}, got {raw!r}")
+    return array

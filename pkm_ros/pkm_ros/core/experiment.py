@@ -1,0 +1,121 @@
+"""Experiment description (robot, scheme, gains, trajectory, rate) and its typed loader."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pkm_ros.core.config import load_yaml, number, resolve, section
+from pkm_ros.core.errors import ConfigError
+
+TIMING_MODES = ("lockstep",)
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One run of one controller on one robot.
+
+    Attributes:
+        name: Experiment name (file stem).
+        robot: Robot name or YAML path.
+        scheme: Control scheme (module in pkm_ros.core.controllers).
+        gains: Controller gains mapping (from config/controllers or inline).
+        trajectory: Trajectory mapping (``type`` + its fields).
+        rate_hz: Control rate [Hz].
+        duration_s: Simulated time [s].
+        command_delay_steps: Samples between a command's computation and its application.
+        timing: ``lockstep`` (the plant owns time).
+        metrics: Metric settings (bands, windows), used by pkm_ros.core.metrics.
+        paper: The paper's figures to print beside ours.
+        source: File it was read from.
+    """
+
+    name: str
+    robot: str
+    scheme: str
+    gains: dict[str, Any]
+    trajectory: dict[str, Any]
+    rate_hz: float
+    duration_s: float
+    command_delay_steps: int = 0
+    timing: str = "lockstep"
+    metrics: dict[str, Any] = field(default_factory=dict)
+    paper: dict[str, Any] = field(default_factory=dict)
+    source: Path | None = None
+
+    @property
+    def period_ns(self) -> int:
+        """Control period as an integer number of nanoseconds (stamps are exact multiples)."""
+        return int(round(1e9 / self.rate_hz))
+
+    @property
+    def period_s(self) -> float:
+        """Control period [s], exactly period_ns * 1e-9."""
+        return self.period_ns * 1e-9
+
+    @property
+    def n_steps(self) -> int:
+        """Number of control periods simulated."""
+        return int(round(self.duration_s * 1e9 / self.period_ns))
+
+    def with_overrides(self, rate_hz: float | None = None,
+                       duration_s: float | None = None) -> Experiment:
+        """Copy with a different rate or duration (CLI flags), validated."""
+        data = dict(self.__dict__)
+        if rate_hz is not None:
+            data["rate_hz"] = _positive(rate_hz, "--rate")
+        if duration_s is not None:
+            data["duration_s"] = _positive(duration_s, "--duration")
+        return Experiment(**data)
+
+
+def _positive(value: float, name: str) -> float:
+    if not value > 0.0:
+        raise ConfigError(f"{name}: must be > 0, got {value}")
+    return float(value)
+
+
+def load_experiment(name_or_path: str | Path) -> Experiment:
+    """Read ``config/experiments/<name>.yaml`` (or a path) into an Experiment."""
+    path = resolve("experiments", name_or_path)
+    data = load_yaml(path)
+    where = path.stem
+    robot = data.get("robot")
+    if not isinstance(robot, str) or not robot:
+        raise ConfigError(f"{where}.robot: missing")
+    controller = section(data, "controller", where)
+    scheme = controller.get("scheme")
+    if not isinstance(scheme, str) or not scheme:
+        raise ConfigError(f"{where}.controller.scheme: missing")
+    gains = controller.get("gains")
+    if isinstance(gains, str):
+        gains_path = resolve("controllers", gains)
+        gains_file = load_yaml(gains_path)
+        if gains_file.get("scheme") not in (None, scheme):
+            raise ConfigError(
+                f"{where}.controller.gains: {gains_path.name} is for scheme "
+                f"'{gains_file.get('scheme')}', not '{scheme}'")
+        gains = section(gains_file, "gains", gains_path.stem)
+    elif not isinstance(gains, dict):
+        raise ConfigError(f"{where}.controller.gains: expected a controller config name or a mapping")
+    timing = data.get("timing", "lockstep")
+    if timing not in TIMING_MODES:
+        raise ConfigError(f"{where}.timing: expected one of {TIMING_MODES}, got {timing!r}")
+    delay = number(data, "command_delay_steps", where, default=0.0)
+    if delay < 0 or delay != int(delay):
+        raise ConfigError(f"{where}.command_delay_steps: expected an integer >= 0, got {delay}")
+    return Experiment(
+        name=str(data.get("name", where)),
+        robot=robot,
+        scheme=scheme,
+        gains=dict(gains),
+        trajectory=section(data, "trajectory", where),
+        rate_hz=number(data, "rate_hz", where, positive=True),
+        duration_s=number(data, "duration_s", where, positive=True),
+        command_delay_steps=int(delay),
+        timing=timing,
+        metrics=dict(data.get("metrics") or {}),
+        paper=dict(data.get("paper") or {}),
+        source=path,
+    )

@@ -1,0 +1,1 @@
+"""Plant simulation: closed-chain rigid-body dynamics plus actuator and sensor models."""

@@ -1,0 +1,52 @@
+"""Arrays of one run, as recorded: the input of every metric and plot."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class RunRecord:
+    """Time series of a run, one row per control step k (t_k = k * Ts).
+
+    Attributes:
+        t_s: Sample times [s], shape (N,).
+        encoder: Encoder positions [m or rad], (N, n_act).
+        command: Commands computed at t_k, (N, n_act) (the last row may be NaN: no command
+            follows the final state).
+        reference_q: Joint reference position, (N, n_act).
+        reference_q_dot: Joint reference velocity, (N, n_act).
+        reference_X: Task reference pose, (N, n_task).
+        truth_X: Plant platform pose, (N, n_task).
+        truth_q: Exact actuator positions, (N, n_act).
+        truth_q_dot: Exact actuator velocities, (N, n_act).
+        effort: Effort applied over [t_k-1, t_k) after delay and saturation (row 0: zero),
+            (N, n_act).
+        loop_gap_m: Loop-closure gap [m], (N,) (from a bag: the run's maximum on every row).
+        actuator_names: Names of the actuator columns.
+        task_names: Names of the task columns.
+        status: The plant's end-of-run status: level (OK / ERROR), message, summary values.
+    """
+
+    t_s: np.ndarray
+    encoder: np.ndarray
+    command: np.ndarray
+    reference_q: np.ndarray
+    reference_q_dot: np.ndarray
+    reference_X: np.ndarray
+    truth_X: np.ndarray
+    truth_q: np.ndarray
+    truth_q_dot: np.ndarray
+    effort: np.ndarray
+    loop_gap_m: np.ndarray
+    actuator_names: tuple[str, ...]
+    task_names: tuple[str, ...]
+    status: dict[str, str] = field(default_factory=dict)
+
+    def truncated(self, rows: int) -> RunRecord:
+        """The first ``rows`` rows (a run that ended early)."""
+        arrays = {name: value[:rows] for name, value in self.__dict__.items()
+                  if isinstance(value, np.ndarray)}
+        return RunRecord(**{**self.__dict__, **arrays})

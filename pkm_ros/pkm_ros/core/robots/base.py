@@ -1,0 +1,79 @@
+"""Interface every robot model implements."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from pkm_ros.core.plant.base import Plant
+
+
+class Robot(ABC):
+    """Kinematics and the paper's dynamic model of one parallel manipulator.
+
+    Attributes:
+        name: Robot name (the YAML file stem).
+        actuator_names: One name per actuated joint, in command order.
+        task_names: Names of the task-space coordinates (x, y, z, roll, pitch, yaw / theta_z).
+        command_kind: What the actuators take: ``force`` [N], ``torque`` [N*m], ``voltage`` [V].
+        actuator_lower: Lower actuator limits [m or rad].
+        actuator_upper: Upper actuator limits [m or rad].
+    """
+
+    name: str
+    actuator_names: tuple[str, ...]
+    task_names: tuple[str, ...]
+    command_kind: str
+    actuator_lower: np.ndarray
+    actuator_upper: np.ndarray
+
+    @property
+    def n_actuators(self) -> int:
+        """Number of actuated joints."""
+        return len(self.actuator_names)
+
+    @abstractmethod
+    def ik(self, X: np.ndarray) -> np.ndarray:
+        """Actuator positions for the task pose ``X``; raises WorkspaceError outside it."""
+
+    @abstractmethod
+    def fk(self, q: np.ndarray, guess: np.ndarray | None = None) -> np.ndarray:
+        """Task pose for the actuator positions ``q`` (closed form or Newton from ``guess``)."""
+
+    @abstractmethod
+    def inverse_jacobian(self, X: np.ndarray) -> np.ndarray:
+        """J_m with q_dot = J_m X_dot at pose ``X`` (rows: actuators, columns: task)."""
+
+    @abstractmethod
+    def inverse_jacobian_dot(self, X: np.ndarray, X_dot: np.ndarray) -> np.ndarray:
+        """Time derivative of J_m along X_dot, so q_ddot = J_m X_ddot + J_m_dot X_dot."""
+
+    @abstractmethod
+    def build_plant(self, plant_config: dict[str, Any] | None = None) -> Plant:
+        """Full-fidelity plant (Pinocchio closed chain + actuators + sensors)."""
+
+    def check_workspace(self, X: np.ndarray) -> None:
+        """Raise WorkspaceError if ``X`` is unreachable or needs an actuator past its stroke."""
+        from pkm_ros.core.errors import WorkspaceError
+
+        q = self.ik(X)
+        outside = (q < self.actuator_lower) | (q > self.actuator_upper)
+        if np.any(outside):
+            i = int(np.argmax(outside))
+            raise WorkspaceError(
+                f"target {np.array2string(np.asarray(X), precision=6)} needs "
+                f"{self.actuator_names[i]} = {q[i]:.6g}, outside "
+                f"[{self.actuator_lower[i]:.6g}, {self.actuator_upper[i]:.6g}]"
+            )
+
+    def joint_reference(self, X: np.ndarray, X_dot: np.ndarray,
+                        X_ddot: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Map a task-space reference to actuator position, velocity and acceleration."""
+        J_m = self.inverse_jacobian(X)
+        q = self.ik(X)
+        q_dot = J_m @ X_dot
+        q_ddot = J_m @ X_ddot + self.inverse_jacobian_dot(X, X_dot) @ X_dot
+        return q, q_dot, q_ddot

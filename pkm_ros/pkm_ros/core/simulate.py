@@ -1,0 +1,104 @@
+"""The lockstep loop without ROS: the reference the node graph must reproduce bit for bit.
+
+Step k: measure at t_k, controller computes u_k from the state and the reference at t_k, the
+command pipeline (validation + delay) yields the applied command, the plant integrates
+[t_k, t_k+1). The nodes run the same objects in the same order, so encoder traces agree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pkm_ros.core.command_pipeline import CommandPipeline
+from pkm_ros.core.controllers import build_controller
+from pkm_ros.core.controllers.base import Controller
+from pkm_ros.core.errors import PkmError
+from pkm_ros.core.experiment import Experiment
+from pkm_ros.core.plant.base import Plant
+from pkm_ros.core.record import RunRecord
+from pkm_ros.core.robots import load_robot
+from pkm_ros.core.robots.base import Robot
+from pkm_ros.core.trajectories import build_trajectory
+from pkm_ros.core.trajectories.base import ReferenceTrajectory
+from pkm_ros.core.types import Measurement, Reference, Truth
+
+
+@dataclass
+class RunObjects:
+    """Everything one experiment needs, built and validated before the first step."""
+
+    robot: Robot
+    plant: Plant
+    trajectory: ReferenceTrajectory
+    controller: Controller
+
+
+def build_run(experiment: Experiment) -> RunObjects:
+    """Build robot, plant, trajectory and controller; refuse unreachable references."""
+    robot = load_robot(experiment.robot)
+    trajectory = build_trajectory(experiment.trajectory, robot)
+    trajectory.validate(experiment.period_s, experiment.duration_s)
+    controller = build_controller(experiment.scheme, robot, experiment.gains, experiment.period_s)
+    plant = robot.build_plant()
+    plant.reset(trajectory.start_pose())
+    return RunObjects(robot, plant, trajectory, controller)
+
+
+def simulate(experiment: Experiment, run: RunObjects | None = None) -> RunRecord:
+    """Run the experiment in-process and return its record (states 0..N, commands 0..N-1)."""
+    run = run or build_run(experiment)
+    robot, plant, trajectory, controller = run.robot, run.plant, run.trajectory, run.controller
+    n, n_act, n_task = experiment.n_steps, robot.n_actuators, len(robot.task_names)
+    period_ns = experiment.period_ns
+    rows = n + 1
+    record = RunRecord(
+        t_s=np.arange(rows) * period_ns * 1e-9,
+        encoder=np.empty((rows, n_act)),
+        command=np.full((rows, n_act), np.nan),
+        reference_q=np.empty((rows, n_act)),
+        reference_q_dot=np.empty((rows, n_act)),
+        reference_X=np.empty((rows, n_task)),
+        truth_X=np.empty((rows, n_task)),
+        truth_q=np.empty((rows, n_act)),
+        truth_q_dot=np.empty((rows, n_act)),
+        effort=np.zeros((rows, n_act)),
+        loop_gap_m=np.empty(rows),
+        actuator_names=robot.actuator_names,
+        task_names=robot.task_names,
+    )
+    pipeline = CommandPipeline(n_act, experiment.command_delay_steps)
+    dt = experiment.period_s
+    record.status = {"level": "OK", "message": "done"}
+    last = n
+    for k in range(rows):
+        t = k * period_ns * 1e-9
+        reference = trajectory.sample(t)
+        measurement = plant.measure()
+        _record_row(record, k, measurement, plant.truth(), reference)
+        if k == last:
+            break
+        u = controller.update(t, measurement, reference)
+        record.command[k] = u
+        try:
+            plant.step(pipeline.push(u), dt)
+        except PkmError as error:
+            record.status = {"level": "ERROR", "message": f"t = {(k + 1) * dt:.6f} s: {error}"}
+            last = k + 1
+    record.status.update(steps=str(last), rejected_commands=str(pipeline.rejected),
+                         max_loop_closure_gap_m=f"{np.max(record.loop_gap_m[:last + 1]):.3e}")
+    return record.truncated(last + 1) if last < n else record
+
+
+def _record_row(record: RunRecord, k: int, measurement: Measurement, truth: Truth,
+                reference: Reference) -> None:
+    record.encoder[k] = measurement.position
+    record.reference_q[k] = reference.position
+    record.reference_q_dot[k] = reference.velocity
+    record.reference_X[k] = reference.task_position
+    record.truth_X[k] = truth.task_position
+    record.truth_q[k] = truth.actuator_position
+    record.truth_q_dot[k] = truth.actuator_velocity
+    record.effort[k] = truth.actuator_effort
+    record.loop_gap_m[k] = truth.loop_closure_gap_m

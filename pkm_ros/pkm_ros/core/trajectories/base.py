@@ -1,0 +1,48 @@
+"""Interface of a reference trajectory."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from pkm_ros.core.errors import WorkspaceError
+from pkm_ros.core.robots.base import Robot
+from pkm_ros.core.types import Reference
+
+
+class ReferenceTrajectory(ABC):
+    """Joint and task reference as a function of time; constant after ``duration_s``.
+
+    Attributes:
+        robot: The robot whose IK maps task to joint space.
+        duration_s: Time of the last motion's end [s].
+    """
+
+    robot: Robot
+    duration_s: float
+
+    @abstractmethod
+    def start_pose(self) -> np.ndarray:
+        """Task pose at t = 0 (the plant starts there, at rest)."""
+
+    @abstractmethod
+    def sample(self, t: float) -> Reference:
+        """Reference at time t [s] (a new object)."""
+
+    def validate(self, period_s: float, until_s: float) -> None:
+        """Sample the whole run at the control rate; raise WorkspaceError before it starts."""
+        robot = self.robot
+        for k in range(int(round(until_s / period_s)) + 1):
+            t = k * period_s
+            try:
+                reference = self.sample(t)
+            except WorkspaceError as error:
+                raise WorkspaceError(f"reference at t = {t:.6f} s: {error}") from None
+            q = reference.position
+            outside = (q < robot.actuator_lower) | (q > robot.actuator_upper)
+            if np.any(outside) or not np.all(np.isfinite(q)):
+                i = int(np.argmax(outside))
+                raise WorkspaceError(
+                    f"reference at t = {t:.6f} s needs {robot.actuator_names[i]} = {q[i]:.6g},"
+                    f" outside [{robot.actuator_lower[i]:.6g}, {robot.actuator_upper[i]:.6g}]")

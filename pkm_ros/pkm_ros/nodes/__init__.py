@@ -1,0 +1,1 @@
+"""rclpy adapters: parameters in, core objects built once, callbacks that convert and publish."""

@@ -1,0 +1,109 @@
+"""What every pkm node shares: the experiment parameters, diagnostics and the Jazzy main()."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticStatus
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.task import Future
+
+from pkm_interfaces_py import convert, qos, topics
+from pkm_ros.core.errors import PkmError
+from pkm_ros.core.experiment import Experiment, load_experiment
+
+OK = DiagnosticStatus.OK
+WARN = DiagnosticStatus.WARN
+ERROR = DiagnosticStatus.ERROR
+
+
+def declare_experiment(node: Node) -> Experiment:
+    """Declare ``experiment``, ``rate_hz``, ``duration_s`` and load the experiment.
+
+    ``rate_hz`` and ``duration_s`` of 0 keep the experiment's values.
+    """
+    name = node.declare_parameter("experiment", "").value
+    if not name:
+        raise PkmError(f"{node.get_name()}: parameter 'experiment' is required "
+                       "(a name in config/experiments or a YAML path)")
+    rate = node.declare_parameter("rate_hz", 0.0).value
+    duration = node.declare_parameter("duration_s", 0.0).value
+    return load_experiment(name).with_overrides(rate_hz=rate or None, duration_s=duration or None)
+
+
+class Diagnostics:
+    """Low-rate status publisher on /diagnostics."""
+
+    def __init__(self, node: Node) -> None:
+        self._node = node
+        self._publisher = node.create_publisher(
+            convert.DiagnosticArray, topics.DIAGNOSTICS, qos.DIAGNOSTICS)
+
+    def report(self, level: bytes, message: str, values: dict[str, str] | None = None,
+               t_ns: int = 0) -> None:
+        """Publish one status (and log it, except OK)."""
+        self._publisher.publish(convert.diagnostic(self._node.get_name(), level, message,
+                                                   values, t_ns))
+        if level == ERROR:
+            self._node.get_logger().error(message)
+        elif level == WARN:
+            self._node.get_logger().warning(message)
+
+    @property
+    def publisher(self):  # noqa: ANN201 - rclpy Publisher
+        """The underlying publisher (to wait for acknowledgements before exit)."""
+        return self._publisher
+
+
+def finish_with_plant(node: Node, done: Future) -> None:
+    """Complete ``done`` when the plant reports the end of the run on /diagnostics."""
+
+    def on_diagnostics(msg: convert.DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name == "plant" and status.message != "started" and \
+                    status.level in (OK, ERROR) and not done.done():
+                done.set_result(status.level)
+
+    node.create_subscription(convert.DiagnosticArray, topics.DIAGNOSTICS, on_diagnostics,
+                             qos.DIAGNOSTICS)
+
+
+def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
+    """Create a node and spin it until it reports done or the process is interrupted.
+
+    Config errors become one line on stderr and exit code 2, no traceback.
+    """
+    from rclpy.experimental import EventsExecutor
+
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = factory()
+        executor = EventsExecutor()
+        executor.add_node(node)
+        done = getattr(node, "done", None)
+        if done is not None:
+            # EventsExecutor busy-waits without dispatching callbacks when given no timeout.
+            while not done.done() and rclpy.ok():
+                executor.spin_until_future_complete(done, timeout_sec=60.0)
+            finish = getattr(node, "finish_before_exit", None)
+            if finish is not None:
+                finish()
+        else:
+            executor.spin()
+        return 0
+    except PkmError as error:
+        print(f"{sys.argv[0].rsplit('/', 1)[-1]}: error: {error}", file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0
+    finally:
+        if node is not None:
+            close = getattr(node, "close", None)
+            if close is not None:
+                close()
+            node.destroy_node()
+        rclpy.try_shutdown()

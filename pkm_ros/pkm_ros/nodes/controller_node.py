@@ -1,0 +1,141 @@
+"""Controller node: one control scheme of pkm_ros.core.controllers on the loop topics.
+
+For the encoder state stamped t_k it waits until the joint reference for t_k has arrived,
+calls ``update(t_k, measurement, reference)`` and publishes the command stamped t_k. Gains
+are ROS parameters, validated by the scheme's config loader on every change.
+"""
+
+from __future__ import annotations
+
+import array
+from typing import Any
+
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.task import Future
+
+from pkm_interfaces_py import convert, qos, topics
+from pkm_ros.core.controllers import load_scheme
+from pkm_ros.core.errors import PkmError
+from pkm_ros.core.robots import load_robot
+from pkm_ros.core.types import Measurement, Reference
+from pkm_ros.nodes.common import (ERROR, Diagnostics, declare_experiment, finish_with_plant,
+                                  spin_node)
+
+
+class ControllerNode(Node):
+    """rclpy adapter around a core Controller."""
+
+    def __init__(self, scheme: str | None = None, **kwargs: Any) -> None:
+        super().__init__(f"{scheme}_controller" if scheme else "controller", **kwargs)
+        experiment = declare_experiment(self)
+        scheme = self.declare_parameter("scheme", scheme or experiment.scheme).value
+        self.robot = load_robot(experiment.robot)
+        self.scheme = load_scheme(scheme)
+        gains = dict(experiment.gains) if scheme == experiment.scheme else {}
+        config = self.scheme.config_from_mapping(gains, f"{scheme}.gains", self.robot)
+        defaults = self.scheme.config_to_mapping(config)
+        self._gain_keys = list(defaults)
+        for key, value in defaults.items():
+            self.declare_parameter(key, value)
+        config = self.scheme.config_from_mapping(self._gain_parameters(), scheme, self.robot)
+        self.controller = self.scheme(self.robot, config, experiment.period_s)
+        self.add_on_set_parameters_callback(self.on_set_parameters)
+
+        self.period_ns = experiment.period_ns
+        self.final_stamp_ns = experiment.n_steps * experiment.period_ns
+        self.done = Future()
+        self._references: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._pending: tuple[int, np.ndarray, np.ndarray | None, np.ndarray | None] | None = None
+        self._answered_ns = -1
+        self._command_msg = convert.joint_state(self.robot.actuator_names)
+        self._measurement = Measurement(position=np.zeros(self.robot.n_actuators))
+        self.command_pub = self.create_publisher(
+            convert.JointState, topics.command_topic(self.robot.command_kind), qos.LOOP)
+        self.diagnostics = Diagnostics(self)
+        self.create_subscription(convert.JointState, topics.ENCODER_STATE, self.on_state, qos.LOOP)
+        self.create_subscription(convert.JointTrajectory, topics.REFERENCE_JOINT,
+                                 self.on_reference, qos.LOOP)
+        finish_with_plant(self, self.done)
+
+    # -- gains as parameters ----------------------------------------------------------------------
+    def _gain_parameters(self, changes: list[Parameter] | None = None) -> dict[str, Any]:
+        """Current gain parameters as a config mapping, with ``changes`` applied."""
+        values = {name: self.get_parameter(name).value for name in self._gain_keys}
+        for change in changes or []:
+            if change.name in values:
+                values[change.name] = change.value
+        return {k: list(v) if isinstance(v, (list, tuple, array.array)) else v
+                for k, v in values.items()}
+
+    def on_set_parameters(self, changes: list[Parameter]) -> SetParametersResult:
+        """Validate new gains with the scheme's loader; apply them only if valid."""
+        try:
+            config = self.scheme.config_from_mapping(self._gain_parameters(changes),
+                                                     self.scheme.scheme, self.robot)
+            self.controller.set_config(config)
+        except PkmError as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        return SetParametersResult(successful=True)
+
+    # -- lockstep -------------------------------------------------------------------------------
+    def on_state(self, msg: convert.JointState) -> None:
+        """Queue the state; answer a re-published one from the cached command."""
+        t_ns = convert.stamp_ns(msg.header.stamp)
+        if t_ns == self._answered_ns:
+            self.command_pub.publish(self._command_msg)
+            return
+        if t_ns < self._answered_ns or t_ns >= self.final_stamp_ns:
+            return
+        velocity = convert.as_numpy(msg.velocity) if len(msg.velocity) else None
+        current = convert.as_numpy(msg.effort) if len(msg.effort) else None
+        self._pending = (t_ns, convert.as_numpy(msg.position).copy(), velocity, current)
+        self._try_update()
+
+    def on_reference(self, msg: convert.JointTrajectory) -> None:
+        """Store the chunk's points by stamp."""
+        for t_ns, q, q_dot, q_ddot in convert.chunk_points(msg):
+            if t_ns > self._answered_ns:
+                self._references[t_ns] = (q, q_dot, q_ddot)
+        self._try_update()
+
+    def _try_update(self) -> None:
+        if self._pending is None or self._pending[0] not in self._references:
+            return
+        t_ns, position, velocity, current = self._pending
+        self._pending = None
+        q, q_dot, q_ddot = self._references.pop(t_ns)
+        self._measurement.position = position
+        self._measurement.velocity = velocity
+        self._measurement.current = current
+        try:
+            u = self.controller.update(t_ns * 1e-9, self._measurement,
+                                       Reference(position=q, velocity=q_dot, acceleration=q_ddot))
+        except PkmError as error:
+            self.diagnostics.report(ERROR, f"t = {t_ns * 1e-9:.6f} s: {error}", t_ns=t_ns)
+            return
+        convert.fill_joint_state(self._command_msg, t_ns, effort=u)
+        self.command_pub.publish(self._command_msg)
+        self._answered_ns = t_ns
+
+
+
+def main(args: list[str] | None = None, scheme: str | None = None) -> int:
+    """Entry point of ``ros2 run pkm_ros controller --ros-args -p scheme:=NAME``."""
+    return spin_node(lambda: ControllerNode(scheme), args)
+
+
+def computed_torque_main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run pkm_ros computed_torque_controller``."""
+    return main(args, "computed_torque")
+
+
+def pid_main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run pkm_ros pid_controller``."""
+    return main(args, "pid")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

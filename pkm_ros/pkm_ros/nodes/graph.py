@@ -1,0 +1,215 @@
+"""Run a whole experiment graph: plant, trajectory, controller and (optionally) recorder.
+
+``composed``: all nodes in this process on one rclpy EventsExecutor (own Context, own
+domain). ``processes``: one OS process per node, as containers would run them. The caller
+holds a DomainLease so the run's domain is private.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.context import Context
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.task import Future
+
+from pkm_interfaces_py import qos, topics
+
+from pkm_ros.core.experiment import Experiment
+
+LAYOUTS = ("composed", "processes")
+
+_NODE_MODULES = {
+    "plant": "pkm_ros.nodes.plant_node",
+    "trajectory": "pkm_ros.nodes.trajectory_node",
+    "controller": "pkm_ros.nodes.controller_node",
+    "recorder": "pkm_ros.nodes.recorder_node",
+}
+
+
+@dataclass
+class GraphResult:
+    """Outcome of a graph run.
+
+    Attributes:
+        ok: The plant finished every step without an error event.
+        message: The plant's final status message ("done" or the error).
+        wall_s: Wall time from the plant's start to its end [s].
+        steps: Control steps completed.
+    """
+
+    ok: bool
+    message: str
+    wall_s: float
+    steps: int
+
+
+def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mcap",
+                    compression: str = "none") -> dict[str, dict[str, Any]]:
+    """ROS parameters of each node of the graph (identical in both layouts)."""
+    assert experiment.source is not None
+    common = {"experiment": str(experiment.source.resolve()), "rate_hz": experiment.rate_hz,
+              "duration_s": experiment.duration_s}
+    params: dict[str, dict[str, Any]] = {
+        "plant": {**common, "min_state_subscribers": 2 if bag else 1},
+        "trajectory": dict(common),
+        "controller": {**common, "scheme": experiment.scheme},
+    }
+    if bag is not None:
+        params["recorder"] = {**common, "bag_path": str(bag), "storage": storage,
+                              "compression": compression}
+    return params
+
+
+def run_composed(experiment: Experiment, bag: Path | None = None, storage: str = "mcap",
+                 compression: str = "none", timeout_s: float = 600.0) -> GraphResult:
+    """All nodes in this process on one EventsExecutor."""
+    from rclpy.experimental import EventsExecutor
+
+    from pkm_ros.nodes.controller_node import ControllerNode
+    from pkm_ros.nodes.plant_node import PlantNode
+    from pkm_ros.nodes.recorder_node import RecorderNode
+    from pkm_ros.nodes.trajectory_node import TrajectoryNode
+
+    params = node_parameters(experiment, bag, storage, compression)
+    context = Context()
+    rclpy.init(context=context, domain_id=int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    nodes: list[Any] = []
+    try:
+        def overrides(name: str) -> list[Parameter]:
+            return [Parameter(k, value=v) for k, v in params[name].items()]
+
+        recorder = RecorderNode(context=context, parameter_overrides=overrides("recorder")) \
+            if bag is not None else None
+        controller = ControllerNode(experiment.scheme, context=context,
+                                    parameter_overrides=overrides("controller"))
+        trajectory = TrajectoryNode(context=context, parameter_overrides=overrides("trajectory"))
+        plant = PlantNode(context=context, parameter_overrides=overrides("plant"))
+        nodes = [n for n in (recorder, controller, trajectory, plant) if n is not None]
+        executor = EventsExecutor(context=context)
+        for node in nodes:
+            executor.add_node(node)
+        executor.spin_until_future_complete(plant.done, timeout_sec=timeout_s)
+        if recorder is not None:
+            executor.spin_until_future_complete(recorder.done, timeout_sec=30.0)
+        if plant.outcome is None:
+            return GraphResult(False, f"timed out after {timeout_s:g} s", timeout_s, plant.k)
+        level, message, wall = plant.outcome
+        return GraphResult(level == DiagnosticStatus.OK, message, wall, plant.k)
+    finally:
+        for node in nodes:
+            close = getattr(node, "close", None)
+            if close is not None:
+                close()
+            node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def run_processes(experiment: Experiment, bag: Path | None = None, storage: str = "mcap",
+                  compression: str = "none", timeout_s: float = 600.0) -> GraphResult:
+    """One OS process per node (``python -m pkm_ros.nodes.<node>``), as containers run them.
+
+    This process only supervises: it reads the plant's status from /diagnostics.
+    """
+    from rclpy.experimental import EventsExecutor
+
+    params = node_parameters(experiment, bag, storage, compression)
+    processes: dict[str, subprocess.Popen[bytes]] = {}
+    log_dir = Path(bag).parent if bag is not None else None
+    context = Context()
+    rclpy.init(context=context, domain_id=int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    supervisor = _Supervisor(context)
+    try:
+        executor = EventsExecutor(context=context)
+        executor.add_node(supervisor)
+        for name in ("recorder", "controller", "trajectory", "plant"):
+            if name not in params:
+                continue
+            command = [sys.executable, "-m", _NODE_MODULES[name], "--ros-args"]
+            for key, value in params[name].items():
+                command += ["-p", f"{key}:={_ros_arg(value)}"]
+            processes[name] = subprocess.Popen(command, stdout=subprocess.PIPE,
+                                               stderr=subprocess.STDOUT)
+        deadline = time.monotonic() + timeout_s
+        while not supervisor.ended.done() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+            dead = [n for n, p in processes.items() if p.poll() not in (None, 0)]
+            if dead:
+                break
+        logs = {}
+        for name, process in processes.items():
+            try:
+                logs[name] = process.communicate(timeout=60.0)[0]
+            except subprocess.TimeoutExpired:
+                process.kill()
+                logs[name] = process.communicate()[0]
+        if log_dir is not None:
+            for name, text in logs.items():
+                (log_dir / f"{name}.log").write_bytes(text)
+        failed = {n: logs[n].decode(errors="replace").strip().splitlines()
+                  for n, p in processes.items() if p.returncode != 0}
+        if failed:
+            reason = "; ".join(f"{n}: {lines[-1] if lines else 'exited with an error'}"
+                               for n, lines in failed.items())
+            return GraphResult(False, reason, supervisor.wall_s(), supervisor.steps)
+        if not supervisor.ended.done():
+            return GraphResult(False, f"timed out after {timeout_s:g} s", timeout_s, -1)
+        return GraphResult(supervisor.ok, supervisor.message, supervisor.wall_s(),
+                           supervisor.steps)
+    finally:
+        for process in processes.values():
+            if process.poll() is None:
+                process.kill()
+                process.wait()
+        supervisor.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+class _Supervisor(Node):
+    """Listens to the plant's final status: outcome, steps, loop wall time."""
+
+    def __init__(self, context: Context) -> None:
+        super().__init__("pkm_supervisor", context=context)
+        self.ended = Future()
+        self.ok = False
+        self.message = ""
+        self.steps = -1
+        self._wall = float("nan")
+        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.on_diagnostics,
+                                 qos.DIAGNOSTICS)
+
+    def on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name != "plant":
+                continue
+            if status.message != "started" and status.level in (DiagnosticStatus.OK, DiagnosticStatus.ERROR) and \
+                    not self.ended.done():
+                self.ok = status.level == DiagnosticStatus.OK
+                self.message = status.message
+                values = {kv.key: kv.value for kv in status.values}
+                self.steps = int(values.get("steps", -1))
+                self._wall = float(values.get("wall_s", "nan"))
+                self.ended.set_result(True)
+
+    def wall_s(self) -> float:
+        """Wall time of the lockstep loop, as the plant measured it [s]."""
+        return self._wall
+
+
+def _ros_arg(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return "[" + ",".join(_ros_arg(v) for v in value) + "]"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)

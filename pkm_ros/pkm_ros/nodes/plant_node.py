@@ -1,0 +1,171 @@
+"""Plant node: owns sim time and steps the core plant in lockstep with the commands.
+
+Step k: publish encoder state and truth stamped t_k = k*Ts (and /clock every
+``clock_period_s``); wait for the command stamped t_k; push it through the command pipeline
+(validation, delay); integrate [t_k, t_k+1); publish t_k+1. After ``duration_s`` it reports
+"done" on /diagnostics. Wall time is read only for liveness (re-publishing a state whose
+command has not come), never for results.
+"""
+
+from __future__ import annotations
+
+import time
+
+from rclpy.duration import Duration
+from rclpy.node import Node
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock
+
+from pkm_interfaces_py import convert, qos, topics
+from pkm_ros.core.command_pipeline import CommandPipeline
+from pkm_ros.core.errors import PkmError
+from pkm_ros.core.robots import load_robot
+from pkm_ros.core.trajectories import build_trajectory
+from pkm_ros.nodes.common import ERROR, OK, WARN, Diagnostics, declare_experiment, spin_node
+
+
+class PlantNode(Node):
+    """rclpy adapter around a core Plant."""
+
+    def __init__(self, **kwargs) -> None:  # noqa: ANN003 - rclpy Node keyword arguments
+        super().__init__("plant", **kwargs)
+        experiment = declare_experiment(self)
+        self.min_state_subscribers = self.declare_parameter("min_state_subscribers", 1).value
+        self.clock_period_s = self.declare_parameter("clock_period_s", 0.001).value
+        self.resend_after_s = self.declare_parameter("resend_after_s", 0.5).value
+        self.command_timeout_s = self.declare_parameter("command_timeout_s", 30.0).value
+        delay = self.declare_parameter("command_delay_steps",
+                                       experiment.command_delay_steps).value
+        self.robot = load_robot(experiment.robot)
+        trajectory = build_trajectory(experiment.trajectory, self.robot)
+        self.plant = self.robot.build_plant()
+        self.plant.reset(trajectory.start_pose())
+        self.pipeline = CommandPipeline(self.robot.n_actuators, int(delay))
+        self.period_ns = experiment.period_ns
+        self.period_s = experiment.period_s
+        self.n_steps = experiment.n_steps
+        self.clock_every = max(1, int(round(self.clock_period_s * 1e9 / self.period_ns)))
+        self.k = 0
+        self.started = False
+        self.done = Future()
+        self._last_progress = time.monotonic()
+        self._resends = 0
+        self.max_loop_gap_m = 0.0
+        self._wall_start = time.perf_counter()
+        self.outcome: tuple[bytes, str, float] | None = None
+
+        names = self.robot.actuator_names
+        self._state_msg = convert.joint_state(names)
+        self._actuators_msg = convert.joint_state(names)
+        self._pose_msg = convert.PoseStamped()
+        self._pose_msg.header.frame_id = "base"
+        self._twist_msg = convert.TwistStamped()
+        self._twist_msg.header.frame_id = "base"
+        self._clock_msg = Clock()
+        self.state_pub = self.create_publisher(convert.JointState, topics.ENCODER_STATE, qos.LOOP)
+        self.actuators_pub = self.create_publisher(convert.JointState, topics.TRUTH_ACTUATORS,
+                                                   qos.LOOP)
+        self.pose_pub = self.create_publisher(convert.PoseStamped, topics.TRUTH_POSE, qos.LOOP)
+        self.twist_pub = self.create_publisher(convert.TwistStamped, topics.TRUTH_TWIST, qos.LOOP)
+        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos.LOOP)
+        self.diagnostics = Diagnostics(self)
+        self.create_subscription(convert.JointState, topics.command_topic(self.plant.command_kind),
+                                 self.on_command, qos.COMMAND_READER)
+        self._watchdog = self.create_timer(0.01, self.on_watchdog)
+
+    # -- lockstep -------------------------------------------------------------------------------
+    def on_watchdog(self) -> None:
+        """Start once the state has its subscribers; re-publish a state left unanswered."""
+        if self.done.done():
+            return
+        now = time.monotonic()
+        if not self.started:
+            if self.state_pub.get_subscription_count() >= self.min_state_subscribers:
+                self.started = True
+                self._wall_start = time.perf_counter()
+                self.diagnostics.report(OK, "started", {"steps": str(self.n_steps)})
+                self.publish_state()
+            return
+        idle = now - self._last_progress
+        if idle > self.command_timeout_s:
+            self.finish(ERROR, f"no command for t = {self.k * self.period_s:.6f} s within "
+                               f"{self.command_timeout_s:g} s")
+        elif idle > self.resend_after_s * (self._resends + 1):
+            self._resends += 1
+            self.state_pub.publish(self._state_msg)
+
+    def on_command(self, msg: convert.JointState) -> None:
+        """Apply the command for the current step and advance one period."""
+        if not self.started or self.done.done():
+            return
+        if convert.stamp_ns(msg.header.stamp) != self.k * self.period_ns:
+            return  # a stale duplicate (answer to a re-published state) or from the future
+        rejected = self.pipeline.rejected
+        applied = self.pipeline.push(convert.as_numpy(msg.effort))
+        if self.pipeline.rejected != rejected:
+            self.diagnostics.report(
+                WARN, f"command at t = {self.k * self.period_s:.6f} s rejected: "
+                      f"{self.pipeline.last_rejection}; holding the last safe command",
+                {"rejected_commands": str(self.pipeline.rejected)}, self.k * self.period_ns)
+        try:
+            self.plant.step(applied, self.period_s)
+        except PkmError as error:
+            self.k += 1
+            self.publish_state()
+            self.finish(ERROR, f"t = {self.k * self.period_s:.6f} s: {error}")
+            return
+        self.k += 1
+        self._last_progress = time.monotonic()
+        self._resends = 0
+        self.publish_state()
+        if self.k >= self.n_steps:
+            self.finish(OK, "done")
+
+    def publish_state(self) -> None:
+        """Publish encoder state, truth and (decimated) /clock stamped t_k."""
+        t_ns = self.k * self.period_ns
+        measurement = self.plant.measure()
+        convert.fill_joint_state(self._state_msg, t_ns, position=measurement.position,
+                                 velocity=measurement.velocity, effort=measurement.current)
+        self.state_pub.publish(self._state_msg)
+        truth = self.plant.truth()
+        convert.fill_joint_state(self._actuators_msg, t_ns, truth.actuator_position,
+                                 truth.actuator_velocity, truth.actuator_effort)
+        self.actuators_pub.publish(self._actuators_msg)
+        names = self.robot.task_names
+        convert.fill_pose(self._pose_msg, t_ns, names, truth.task_position)
+        self.pose_pub.publish(self._pose_msg)
+        convert.fill_twist(self._twist_msg, t_ns, names, truth.task_velocity)
+        self.twist_pub.publish(self._twist_msg)
+        self.max_loop_gap_m = max(self.max_loop_gap_m, truth.loop_closure_gap_m)
+        if self.k % self.clock_every == 0 or self.k >= self.n_steps:
+            convert.set_stamp(self._clock_msg.clock, t_ns)
+            self.clock_pub.publish(self._clock_msg)
+
+    def finish(self, level: bytes, message: str) -> None:
+        """Report the end of the run (with its summary) and complete ``done``."""
+        self.diagnostics.report(level, message, {
+            "wall_s": f"{time.perf_counter() - self._wall_start:.6f}",
+            "final_stamp_ns": str(self.k * self.period_ns),
+            "steps": str(self.k),
+            "rejected_commands": str(self.pipeline.rejected),
+            "max_loop_closure_gap_m": f"{self.max_loop_gap_m:.3e}",
+        }, self.k * self.period_ns)
+        self.outcome = (level, message, time.perf_counter() - self._wall_start)
+        if not self.done.done():
+            self.done.set_result(level)
+
+    def finish_before_exit(self) -> None:
+        """Let every reader acknowledge the last samples before the process exits."""
+        for publisher in (self.state_pub, self.actuators_pub, self.pose_pub, self.twist_pub,
+                          self.clock_pub, self.diagnostics.publisher):
+            publisher.wait_for_all_acked(Duration(seconds=5.0))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run pkm_ros plant``."""
+    return spin_node(PlantNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,90 @@
+"""Trajectory node: streams the experiment's joint and task references ahead of the clock.
+
+References are sampled at the control instants t_k = k*Ts and published in stamped chunks
+(trajectory_msgs/JointTrajectory, point i at header.stamp + i*Ts) so the loop never waits:
+the first ``lookahead_chunks`` at start, then one more whenever /clock passes a chunk.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from rclpy.node import Node
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock
+
+from pkm_interfaces_py import convert, qos, topics
+from pkm_ros.core.errors import ConfigError
+from pkm_ros.core.robots import load_robot
+from pkm_ros.core.trajectories import build_trajectory
+from pkm_ros.nodes.common import declare_experiment, finish_with_plant, spin_node
+
+
+class TrajectoryNode(Node):
+    """rclpy adapter around a core ReferenceTrajectory."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("trajectory", **kwargs)
+        experiment = declare_experiment(self)
+        chunk_s = self.declare_parameter("chunk_duration_s", 0.05).value
+        self.lookahead_chunks = self.declare_parameter("lookahead_chunks", 2).value
+        if chunk_s <= 0.0 or self.lookahead_chunks < 1:
+            raise ConfigError("trajectory: chunk_duration_s must be > 0 and lookahead_chunks >= 1")
+        self.robot = load_robot(experiment.robot)
+        self.trajectory = build_trajectory(experiment.trajectory, self.robot)
+        self.trajectory.validate(experiment.period_s, experiment.duration_s)
+        self.period_ns = experiment.period_ns
+        self.chunk_steps = max(1, int(round(chunk_s * 1e9 / self.period_ns)))
+        self.total_steps = experiment.n_steps + 1
+        self.next_step = 0
+        self.done = Future()
+        self.joint_pub = self.create_publisher(convert.JointTrajectory, topics.REFERENCE_JOINT,
+                                               qos.LOOP)
+        self.task_pub = self.create_publisher(convert.JointTrajectory, topics.REFERENCE_TASK,
+                                              qos.LOOP)
+        self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP)
+        finish_with_plant(self, self.done)
+        self.publish_until(self.lookahead_chunks * self.chunk_steps)
+
+    def publish_until(self, step: int) -> None:
+        """Publish chunks until every step below ``step`` is covered."""
+        step = min(step, self.total_steps)
+        while self.next_step < step:
+            first = self.next_step
+            count = min(self.chunk_steps, self.total_steps - first)
+            samples = [self.trajectory.sample((first + i) * self.period_ns * 1e-9)
+                       for i in range(count)]
+            t0_ns = first * self.period_ns
+            self.joint_pub.publish(convert.trajectory_chunk(
+                self.robot.actuator_names, t0_ns, self.period_ns,
+                np.array([s.position for s in samples]), np.array([s.velocity for s in samples]),
+                np.array([s.acceleration for s in samples])))
+            self.task_pub.publish(convert.trajectory_chunk(
+                self.robot.task_names, t0_ns, self.period_ns,
+                np.array([s.task_position for s in samples]),
+                np.array([s.task_velocity for s in samples]),
+                np.array([s.task_acceleration for s in samples])))
+            self.next_step = first + count
+
+    def on_clock(self, msg: Clock) -> None:
+        """Keep ``lookahead_chunks`` chunks ahead of sim time."""
+        step = convert.stamp_ns(msg.clock) // self.period_ns
+        self.publish_until(step + self.lookahead_chunks * self.chunk_steps)
+
+
+    def finish_before_exit(self) -> None:
+        """Let readers acknowledge the chunks before the process exits."""
+        from rclpy.duration import Duration
+
+        for publisher in (self.joint_pub, self.task_pub):
+            publisher.wait_for_all_acked(Duration(seconds=5.0))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run pkm_ros trajectory``."""
+    return spin_node(TrajectoryNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,56 @@
+"""Figures in the style of the papers, written to PNG (matplotlib, Agg backend)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pkm_ros.core.record import RunRecord
+
+
+def p2p_figure(record: RunRecord, target_X: np.ndarray, motion_end_s: float, band_m: float,
+               path: Path, title: str) -> None:
+    """Seed 001 Fig. 6-14: joint position/velocity tracking, joint errors, end-effector error.
+
+    Joint velocity is the plant's (the stage's encoders give no velocity). End-effector
+    error is the truth pose minus the target, with the +-band and the motion's end marked.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t_ms = record.t_s * 1e3
+    n = len(record.actuator_names)
+    fig, axes = plt.subplots(3, n, figsize=(5.5 * n, 10), squeeze=False)
+    for i, name in enumerate(record.actuator_names):
+        ax = axes[0, i]
+        ax.plot(t_ms, record.reference_q[:, i] * 1e3, "--", label="reference")
+        ax.plot(t_ms, record.encoder[:, i] * 1e3, label="encoder")
+        ax.set(title=f"{name} position tracking", xlabel="t [ms]", ylabel=f"{name} [mm]")
+        ax.legend()
+        ax = axes[1, i]
+        ax.plot(t_ms, record.reference_q_dot[:, i], "--", label="reference")
+        ax.plot(t_ms, record.truth_q_dot[:, i], label="plant")
+        ax.set(title=f"{name} velocity tracking", xlabel="t [ms]", ylabel=f"{name} rate [m/s]")
+        ax.legend()
+    ax = axes[2, 0]
+    for i, name in enumerate(record.actuator_names):
+        ax.plot(t_ms, (record.reference_q[:, i] - record.encoder[:, i]) * 1e6, label=name)
+    ax.set(title="joint position error (encoder)", xlabel="t [ms]", ylabel="error [um]")
+    ax.legend()
+    ax = axes[2, min(1, n - 1)]
+    for i, axis in enumerate(record.task_names):
+        ax.plot(t_ms, (record.truth_X[:, i] - target_X[i]) * 1e6, label=f"{axis} - {axis}1")
+    ax.axhline(band_m * 1e6, color="k", lw=0.8, ls=":")
+    ax.axhline(-band_m * 1e6, color="k", lw=0.8, ls=":", label=f"+-{band_m * 1e6:g} um")
+    ax.axvline(motion_end_s * 1e3, color="grey", ls="--", label="end of motion")
+    ax.set(title="end-effector error to the target (truth)", xlabel="t [ms]",
+           ylabel="error [um]", ylim=(-5 * band_m * 1e6, 5 * band_m * 1e6))
+    ax.legend()
+    fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

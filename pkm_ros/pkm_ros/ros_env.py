@@ -1,0 +1,64 @@
+"""Run isolation: a private ROS_DOMAIN_ID per run and localhost-only discovery.
+
+Imports no rclpy: it must run before rclpy initialises (the environment is read at init).
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import tempfile
+from pathlib import Path
+from typing import IO
+
+# Domain IDs 0-101 map to valid UDP ports on every platform; 0 is the ROS default, left free.
+_DOMAINS = range(1, 102)
+
+
+class DomainLease:
+    """Holds an flock on one domain ID so concurrent runs on this machine never share one."""
+
+    def __init__(self) -> None:
+        self.domain_id: int | None = None
+        self._lock: IO[str] | None = None
+
+    def acquire(self) -> dict[str, str]:
+        """Pick the run's environment: the user's ROS_DOMAIN_ID if set, else a free one.
+
+        Returns:
+            The variables to set in this process and in every node process.
+        """
+        env: dict[str, str] = {}
+        if "ROS_AUTOMATIC_DISCOVERY_RANGE" not in os.environ:
+            env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        user = os.environ.get("ROS_DOMAIN_ID")
+        if user:
+            self.domain_id = int(user)
+            return env
+        lock_dir = Path(tempfile.gettempdir())
+        for domain in _DOMAINS:
+            handle = open(lock_dir / f"pkm-ros-domain-{domain}.lock", "w")  # noqa: SIM115
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                handle.close()
+                continue
+            self._lock = handle
+            self.domain_id = domain
+            env["ROS_DOMAIN_ID"] = str(domain)
+            return env
+        raise RuntimeError("no free ROS domain ID (1-101) on this machine: too many concurrent runs")
+
+    def release(self) -> None:
+        """Free the domain ID."""
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
+
+    def __enter__(self) -> dict[str, str]:
+        env = self.acquire()
+        os.environ.update(env)
+        return env
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()

@@ -53,10 +53,12 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
     typestore = get_typestore(Stores.ROS2_JAZZY)
     command = topics.command_topic(command_kind)
     wanted = {topics.ENCODER_STATE, command, topics.REFERENCE_JOINT, topics.REFERENCE_TASK,
-              topics.TRUTH_POSE, topics.TRUTH_ACTUATORS, topics.DIAGNOSTICS}
+              topics.TRUTH_POSE, topics.TRUTH_ACTUATORS, topics.DIAGNOSTICS,
+              topics.CONTROLLER_STATE}
     status: dict[str, str] = {}
     per_topic: dict[str, dict[int, object]] = {name: {} for name in wanted}
     names: tuple[str, ...] = ()
+    state_names: tuple[str, ...] = ()
     reader = open_reader(path)
     try:
         connections = [c for c in reader.connections if c.topic in wanted]
@@ -75,6 +77,8 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
                 store.setdefault(t, msg)
                 if connection.topic == topics.ENCODER_STATE and not names:
                     names = tuple(msg.name)
+                if connection.topic == topics.CONTROLLER_STATE and not state_names:
+                    state_names = tuple(msg.name)
     finally:
         reader.close()
     stamps = sorted(per_topic[topics.ENCODER_STATE])
@@ -114,6 +118,8 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
         actuator_names=names,
         task_names=task_names,
         status=status,
+        controller_state=rows(topics.CONTROLLER_STATE, "position", len(state_names)),
+        controller_state_names=state_names,
     )
 
 

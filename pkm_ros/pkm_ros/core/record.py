@@ -28,6 +28,8 @@ class RunRecord:
         actuator_names: Names of the actuator columns.
         task_names: Names of the task columns.
         status: The plant's end-of-run status: level (OK / ERROR), message, summary values.
+        controller_state: Controller internals after update k (e.g. estimates), (N, m).
+        controller_state_names: Names of its columns.
     """
 
     t_s: np.ndarray
@@ -44,9 +46,11 @@ class RunRecord:
     actuator_names: tuple[str, ...]
     task_names: tuple[str, ...]
     status: dict[str, str] = field(default_factory=dict)
+    controller_state: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    controller_state_names: tuple[str, ...] = ()
 
     def truncated(self, rows: int) -> RunRecord:
         """The first ``rows`` rows (a run that ended early)."""
         arrays = {name: value[:rows] for name, value in self.__dict__.items()
-                  if isinstance(value, np.ndarray)}
+                  if isinstance(value, np.ndarray) and len(value)}
         return RunRecord(**{**self.__dict__, **arrays})

@@ -68,6 +68,9 @@ def simulate(experiment: Experiment, run: RunObjects | None = None) -> RunRecord
         actuator_names=robot.actuator_names,
         task_names=robot.task_names,
     )
+    state_names = controller.internal_state_names()
+    record.controller_state_names = state_names
+    record.controller_state = np.full((rows, len(state_names)), np.nan)
     pipeline = CommandPipeline(n_act, experiment.command_delay_steps)
     dt = experiment.period_s
     record.status = {"level": "OK", "message": "done"}
@@ -81,6 +84,8 @@ def simulate(experiment: Experiment, run: RunObjects | None = None) -> RunRecord
             break
         u = controller.update(t, measurement, reference)
         record.command[k] = u
+        if state_names:
+            record.controller_state[k] = controller.internal_state()
         try:
             plant.step(pipeline.push(u), dt)
         except PkmError as error:

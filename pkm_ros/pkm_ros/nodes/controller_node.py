@@ -55,6 +55,10 @@ class ControllerNode(Node):
         self.command_pub = self.create_publisher(
             convert.JointState, topics.command_topic(self.robot.command_kind), qos.LOOP)
         self.diagnostics = Diagnostics(self)
+        state_names = self.controller.internal_state_names()
+        self._state_msg = convert.joint_state(state_names) if state_names else None
+        self.state_pub = self.create_publisher(
+            convert.JointState, topics.CONTROLLER_STATE, qos.LOOP) if state_names else None
         self.create_subscription(convert.JointState, topics.ENCODER_STATE, self.on_state, qos.LOOP)
         self.create_subscription(convert.JointTrajectory, topics.REFERENCE_JOINT,
                                  self.on_reference, qos.LOOP)
@@ -119,6 +123,10 @@ class ControllerNode(Node):
         convert.fill_joint_state(self._command_msg, t_ns, effort=u)
         self.command_pub.publish(self._command_msg)
         self._answered_ns = t_ns
+        if self.state_pub is not None:
+            convert.fill_joint_state(self._state_msg, t_ns,
+                                     position=self.controller.internal_state())
+            self.state_pub.publish(self._state_msg)
 
 
 

@@ -64,6 +64,14 @@ class Controller(ABC, Generic[ConfigT]):
     def update(self, t: float, measurement: Measurement, reference: Reference) -> np.ndarray:
         """Command for time ``t`` [s] (forces N, torques N*m or voltages V)."""
 
+    def internal_state_names(self) -> tuple[str, ...]:
+        """Names of the internal signals worth recording (e.g. parameter estimates)."""
+        return ()
+
+    def internal_state(self) -> np.ndarray:
+        """Values of ``internal_state_names`` after the last update (published each step)."""
+        return np.zeros(0)
+
     def _step_period(self, t: float, measurement: Measurement, reference: Reference) -> float:
         """Validate the inputs and return the elapsed time since the previous update [s]."""
         if not np.isfinite(t):

@@ -1,0 +1,1 @@
+"""Metric sets: one module per kind of experiment, each with ``compute``."""

@@ -9,7 +9,9 @@ here = os.path.dirname(os.path.abspath(__file__))
 
 def config_files():
     """The repository's config/ tree, installed to share/pkm_ros/config for ros2 run users."""
-    entries = []
+    entries = [(f"share/{package_name}/config",
+                [os.path.relpath(f, here) for f in sorted(glob.glob(os.path.join(
+                    here, "..", "config", "*.yaml")))])]
     for kind in ("robots", "controllers", "experiments"):
         files = sorted(glob.glob(os.path.join(here, "..", "config", kind, "*.yaml")))
         if files:

@@ -16,8 +16,11 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from pkm_interfaces_py.task_pose import (LINEAR, position_quaternion_to_task,
-                                         task_to_position_quaternion)
+from pkm_interfaces_py.task_pose import (
+    LINEAR,
+    position_quaternion_to_task,
+    task_to_position_quaternion,
+)
 
 NS_PER_S = 1_000_000_000
 

@@ -35,10 +35,16 @@ DIAGNOSTICS = QoSProfile(
 )
 
 
-def offered_qos_for_bag(profile: QoSProfile):  # noqa: ANN201 - rosbags.interfaces.Qos
+def offered_qos_for_bag(profile: QoSProfile):
     """The rosbags Qos record of ``profile`` (what rosbag2 v9 stores as offered QoS)."""
-    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
-                                    QosReliability, QosTime)
+    from rosbags.interfaces import (
+        Qos,
+        QosDurability,
+        QosHistory,
+        QosLiveliness,
+        QosReliability,
+        QosTime,
+    )
 
     never = QosTime(0x7FFFFFFF, 0xFFFFFFFF)  # rosbag2's "infinite" duration
     return Qos(

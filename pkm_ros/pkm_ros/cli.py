@@ -32,7 +32,7 @@ def _run(args: argparse.Namespace) -> int:
 
     experiment = load_experiment(args.experiment).with_overrides(args.rate, args.duration)
     run = build_run(experiment)
-    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%S%fZ")
+    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%dT%H%M%S%fZ")
     out_dir = Path("runs") / f"{experiment.name}-{stamp}"
     bag = Path(args.bag) if args.bag else out_dir / "bag"
     if bag.exists():

@@ -53,7 +53,7 @@ class Diagnostics:
             self._node.get_logger().warning(message)
 
     @property
-    def publisher(self):  # noqa: ANN201 - rclpy Publisher
+    def publisher(self):
         """The underlying publisher (to wait for acknowledgements before exit)."""
         return self._publisher
 

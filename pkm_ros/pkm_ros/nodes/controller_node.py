@@ -21,8 +21,13 @@ from pkm_ros.core.controllers import load_scheme
 from pkm_ros.core.errors import PkmError
 from pkm_ros.core.robots import load_robot
 from pkm_ros.core.types import Measurement, Reference
-from pkm_ros.nodes.common import (ERROR, Diagnostics, declare_experiment, finish_with_plant,
-                                  spin_node)
+from pkm_ros.nodes.common import (
+    ERROR,
+    Diagnostics,
+    declare_experiment,
+    finish_with_plant,
+    spin_node,
+)
 
 
 class ControllerNode(Node):

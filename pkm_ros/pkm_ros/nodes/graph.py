@@ -23,7 +23,6 @@ from rclpy.parameter import Parameter
 from rclpy.task import Future
 
 from pkm_interfaces_py import qos, topics
-
 from pkm_ros.core.experiment import Experiment
 
 LAYOUTS = ("composed", "processes")

@@ -27,7 +27,7 @@ from pkm_ros.nodes.common import ERROR, OK, WARN, Diagnostics, declare_experimen
 class PlantNode(Node):
     """rclpy adapter around a core Plant."""
 
-    def __init__(self, **kwargs) -> None:  # noqa: ANN003 - rclpy Node keyword arguments
+    def __init__(self, **kwargs) -> None:
         super().__init__("plant", **kwargs)
         experiment = declare_experiment(self)
         self.min_state_subscribers = self.declare_parameter("min_state_subscribers", 1).value

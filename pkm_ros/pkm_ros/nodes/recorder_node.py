@@ -87,7 +87,7 @@ class RecorderNode(Node):
         self.done = Future()
         self.create_timer(0.05, self.on_timer)
 
-    def _writer_for(self, connection: Any):  # noqa: ANN202 - rclpy callback
+    def _writer_for(self, connection: Any):
         write = self.writer.write
 
         def on_message(raw: bytes) -> None:

@@ -36,8 +36,8 @@ class PidConfig:
         ki: Integral gain [N/(m*s) or N*m/(rad*s)].
         kd: Derivative gain [N*s/m or N*m*s/rad].
         k_awp: Back-calculation gain [m/N or rad/(N*m)].
-        output_lower: Lowest command [N or N*m].
-        output_upper: Highest command [N or N*m].
+        output_lower: Lowest command [N or N*m] (default: unlimited).
+        output_upper: Highest command [N or N*m] (default: unlimited).
         feedforward: Add the robot's paper-model inverse dynamics at the reference.
     """
 
@@ -69,6 +69,8 @@ class PidController(Controller[PidConfig]):
         if "output_limit" in data:
             limit = per_joint(data, "output_limit", where, n)
             lower, upper = -limit, limit
+        elif "output_lower" not in data and "output_upper" not in data:
+            lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
         else:
             lower = per_joint(data, "output_lower", where, n, minimum=None)
             upper = per_joint(data, "output_upper", where, n, minimum=None)

@@ -36,7 +36,6 @@ from pkm_ros.core.robots.base import Robot
 from pkm_ros.core.types import Measurement, Truth
 
 
-
 @dataclass(frozen=True)
 class Planar2DofParameters:
     """Geometry, inertia, actuators and sensors of the stage (all SI)."""

@@ -1,0 +1,81 @@
+"""``pkm bench``: steps per second and real-time factor of each layout, per robot and rate.
+
+Layouts: ``core`` (the pure-core loop, no ROS), ``composed`` (all nodes in one process on an
+EventsExecutor) and ``processes`` (one process per node). All runs of one invocation share
+the machine's state, so compare ratios within one run. Wall time of a ROS layout is the
+plant's own measurement from its first to its last step (discovery excluded). The core entry
+also reports the median per-step cost of the plant and the controller.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from typing import Any
+
+from pkm_ros.core.config import config_dir, load_yaml
+from pkm_ros.core.experiment import Experiment, load_experiment
+from pkm_ros.core.simulate import build_run, simulate
+
+
+def _core(experiment: Experiment) -> dict[str, float]:
+    run = build_run(experiment)
+    start = time.perf_counter()
+    simulate(experiment, run)
+    wall = time.perf_counter() - start
+    run = build_run(experiment)
+    plant_us, controller_us = [], []
+    trajectory, plant, controller = run.trajectory, run.plant, run.controller
+    for k in range(min(experiment.n_steps, 2000)):
+        t = k * experiment.period_s
+        reference = trajectory.sample(t)
+        measurement = plant.measure()
+        t0 = time.perf_counter()
+        u = controller.update(t, measurement, reference)
+        t1 = time.perf_counter()
+        plant.step(u, experiment.period_s)
+        t2 = time.perf_counter()
+        controller_us.append((t1 - t0) * 1e6)
+        plant_us.append((t2 - t1) * 1e6)
+    return {"real_time_factor": experiment.duration_s / wall,
+            "steps_per_s": experiment.n_steps / wall,
+            "plant_step_us": statistics.median(plant_us),
+            "controller_update_us": statistics.median(controller_us)}
+
+
+def _graph(experiment: Experiment, layout: str) -> dict[str, float]:
+    from pkm_ros.nodes.graph import run_composed, run_processes
+
+    runner = run_composed if layout == "composed" else run_processes
+    result = runner(experiment)
+    if not result.ok:
+        return {"real_time_factor": float("nan"), "steps_per_s": float("nan"),
+                "error": result.message}  # type: ignore[dict-item]
+    return {"real_time_factor": experiment.period_s * result.steps / result.wall_s,
+            "steps_per_s": result.steps / result.wall_s}
+
+
+def run_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None,
+              layouts: tuple[str, ...] = ("core", "composed", "processes")) -> dict[str, Any]:
+    """Measure every robot of config/bench.yaml; print a table; return the JSON shape
+    ``{robot: {layout: {rate_hz: {"real_time_factor": ..., "steps_per_s": ...}}}}``."""
+    from pkm_ros.ros_env import DomainLease
+
+    plan = load_yaml(config_dir() / "bench.yaml")
+    results: dict[str, Any] = {}
+    print(f"{'robot':<14}{'layout':<11}{'rate [Hz]':>10}{'steps/s':>11}{'RTF':>8}  notes")
+    with DomainLease():
+        for robot, entry in plan.items():
+            base = load_experiment(entry["experiment"])
+            for rate in rates_hz or tuple(entry["rates_hz"]):
+                experiment = base.with_overrides(rate_hz=float(rate), duration_s=duration_s)
+                for layout in layouts:
+                    figures = _core(experiment) if layout == "core" else _graph(experiment, layout)
+                    results.setdefault(robot, {}).setdefault(layout, {})[str(int(rate))] = figures
+                    notes = ""
+                    if "plant_step_us" in figures:
+                        notes = (f"plant {figures['plant_step_us']:.0f} us/step, controller "
+                                 f"{figures['controller_update_us']:.0f} us/update")
+                    print(f"{robot:<14}{layout:<11}{rate:>10.0f}{figures['steps_per_s']:>11.0f}"
+                          f"{figures['real_time_factor']:>8.2f}  {notes or figures.get('error', '')}")
+    return results

@@ -1,0 +1,49 @@
+"""The lockstep graph over real topics: both layouts and the pure core agree bit for bit."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from numpy.testing import assert_array_equal
+
+from pkm_ros.bag_io import read_record
+from pkm_ros.core.experiment import load_experiment
+from pkm_ros.core.simulate import simulate
+from pkm_ros.nodes.graph import run_composed, run_processes
+
+TASK = ("x", "y")
+
+
+def test_composed_processes_and_core_give_identical_encoder_traces(ros_domain: int,
+                                                                   tmp_path: Path) -> None:
+    """Encoder states, commands and truth poses are bitwise equal in all three loops."""
+    experiment = load_experiment("planar_p2p_computed_torque").with_overrides(duration_s=0.1)
+    composed = run_composed(experiment, tmp_path / "composed")
+    processes = run_processes(experiment, tmp_path / "processes")
+    assert composed.ok and processes.ok, (composed.message, processes.message)
+    assert composed.steps == processes.steps == 200
+    a = read_record(tmp_path / "composed", TASK, "force")
+    b = read_record(tmp_path / "processes", TASK, "force")
+    core = simulate(experiment)
+    assert a.encoder.shape == (201, 2)
+    assert_array_equal(a.encoder, b.encoder)
+    assert_array_equal(a.encoder, core.encoder)
+    assert_array_equal(a.command[:-1], b.command[:-1])
+    assert_array_equal(a.command[:-1], core.command[:-1])
+    assert_array_equal(a.truth_X, core.truth_X)
+    assert_array_equal(a.reference_q, core.reference_q)
+
+
+def test_command_delay_parameter_matches_the_core_loop(ros_domain: int, tmp_path: Path,
+                                                       write_experiment) -> None:
+    """A one-sample command delay set in the experiment gives the core loop's applied efforts."""
+    path = write_experiment("planar_p2p_computed_torque", command_delay_steps=1, duration_s=0.05)
+    experiment = load_experiment(path)
+    result = run_composed(experiment, tmp_path / "bag")
+    assert result.ok, result.message
+    recorded = read_record(tmp_path / "bag", TASK, "force")
+    core = simulate(experiment)
+    assert_array_equal(recorded.effort, core.effort)
+    assert_array_equal(recorded.effort[1], np.zeros(2))
+    assert_array_equal(recorded.effort[2], np.clip(recorded.command[0], -40, 40))

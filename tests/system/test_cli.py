@@ -1,0 +1,117 @@
+"""The ``pkm`` CLI end to end: run, metrics JSON, plot, bag, and one-line errors."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+PKM = [sys.executable, "-m", "pkm_ros.cli"]
+
+
+def pkm(*args: str, cwd: Path, domain: int) -> subprocess.CompletedProcess[str]:
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain)}
+    return subprocess.run([*PKM, *args], cwd=cwd, env=env, capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_run_writes_metrics_json_plot_and_a_readable_bag(tmp_path: Path, ros_domain: int) -> None:
+    """``pkm run`` prints the Table II comparison and writes JSON metrics, a PNG and an MCAP bag."""
+    out = pkm("run", "planar_p2p_computed_torque", "--metrics-json", "m.json", "--plot",
+              "fig.png", "--bag", "bag", cwd=tmp_path, domain=ros_domain)
+    assert out.returncode == 0, out.stderr
+    assert "settling_time_ms.x" in out.stdout and "34.4" in out.stdout
+    metrics = json.loads((tmp_path / "m.json").read_text())
+    assert set(metrics["settling_time_ms"]) == {"x", "y"}
+    assert set(metrics["endpoint_error_um"]) == {"x", "y"}
+    assert {"rms_joint_error_um", "peak_force_n"} <= set(metrics)
+    assert metrics["settling_time_ms"]["x"] <= 34.4 and metrics["endpoint_error_um"]["y"] < 2.73
+    assert (tmp_path / "fig.png").stat().st_size > 10_000
+    metadata = yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())
+    info = metadata["rosbag2_bagfile_information"]
+    assert info["version"] == 9 and info["storage_identifier"] == "mcap"
+    topics = {t["topic_metadata"]["name"]: t for t in info["topics_with_message_count"]}
+    assert topics["/pkm/encoder_state"]["message_count"] == 401
+    assert topics["/pkm/command/force"]["message_count"] == 400
+    (offered,) = topics["/pkm/encoder_state"]["topic_metadata"]["offered_qos_profiles"]
+    assert (offered["reliability"], offered["durability"]) == ("reliable", "transient_local")
+
+
+def test_bag_opens_with_the_independent_mcap_reader(tmp_path: Path, ros_domain: int) -> None:
+    """The mcap + mcap-ros2-support packages decode the recorded encoder states."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    out = pkm("run", "planar_p2p_computed_torque", "--duration", "0.08", "--bag", "bag",
+              cwd=tmp_path, domain=ros_domain)
+    assert out.returncode == 0, out.stderr
+    (mcap_file,) = (tmp_path / "bag").glob("*.mcap")
+    with open(mcap_file, "rb") as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        states = [m for _, _, _, m in reader.iter_decoded_messages(topics=["/pkm/encoder_state"])]
+    assert len(states) == 161
+    assert list(states[0].name) == ["d1", "d3"]
+    assert abs(states[0].position[0] - 0.0795009) < 1e-6
+
+
+def one_line_error(out: subprocess.CompletedProcess[str]) -> str:
+    assert out.returncode == 2, (out.stdout, out.stderr)
+    assert "Traceback" not in out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1, out.stderr
+    return lines[0]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["run", "nope"], "unknown experiment 'nope'"),
+    (["run", "planar_p2p_computed_torque", "--rate", "-5"], "--rate: must be > 0"),
+])
+def test_bad_arguments_give_one_line(tmp_path: Path, ros_domain: int, args: list[str],
+                                     message: str) -> None:
+    """Unknown experiments and invalid flags are one line on stderr, exit code 2."""
+    assert message in one_line_error(pkm(*args, cwd=tmp_path, domain=ros_domain))
+
+
+def test_malformed_yaml_gives_one_line(tmp_path: Path, ros_domain: int) -> None:
+    """A YAML syntax error names the file and line."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("robot: planar2dof\ncontroller: {scheme: pid\n")
+    assert "malformed YAML" in one_line_error(pkm("run", str(bad), cwd=tmp_path,
+                                                  domain=ros_domain))
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"robot": "nope"}, "unknown robot 'nope'"),
+    ({"controller": {"scheme": "nope", "gains": {}}}, "unknown control scheme 'nope'"),
+    ({"controller": {"scheme": "computed_torque",
+                     "gains": {"natural_frequency_rad_s": 377.0, "damping_ratio": 1.0,
+                               "ki": 1.0e9}}}, "K_i < K_d K_p"),
+    ({"controller": {"scheme": "pid", "gains": {"kp": -3.0}}}, "kp: values must be >= 0"),
+    ({"trajectory": {"type": "p2p_quintic", "segment_duration_s": 0.07,
+                     "waypoints": [[0.1095, 0.073246], [0.09, 0.0735]]}}, "outside"),
+    ({"trajectory": {"type": "p2p_quintic", "segment_duration_s": 0.07}}, "waypoints"),
+])
+def test_bad_experiments_are_refused_before_the_run(tmp_path: Path, ros_domain: int,
+                                                    write_experiment, changes: dict,
+                                                    message: str) -> None:
+    """Unknown robot/scheme, unstable or negative gains, unreachable targets: one line, no bag."""
+    path = write_experiment("planar_p2p_computed_torque", **changes)
+    line = one_line_error(pkm("run", str(path), "--bag", "bag", cwd=tmp_path, domain=ros_domain))
+    assert message in line
+    assert not (tmp_path / "bag").exists()
+
+
+def test_bench_json_has_the_documented_shape(tmp_path: Path, ros_domain: int) -> None:
+    """``pkm bench --json`` writes {robot: {layout: {rate_hz: {real_time_factor, steps_per_s}}}}."""
+    out = pkm("bench", "--duration", "0.02", "--rates", "2000", "--json", "b.json", cwd=tmp_path,
+              domain=ros_domain)
+    assert out.returncode == 0, out.stderr
+    figures = json.loads((tmp_path / "b.json").read_text())
+    for layout in ("core", "composed", "processes"):
+        entry = figures["planar2dof"][layout]["2000"]
+        assert entry["real_time_factor"] > 0 and entry["steps_per_s"] > 0

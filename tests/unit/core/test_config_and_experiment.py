@@ -1,0 +1,66 @@
+"""Config lookup, YAML errors and experiment loading."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from pkm_ros.core.config import load_yaml, number, resolve
+from pkm_ros.core.errors import ConfigError
+from pkm_ros.core.experiment import load_experiment
+
+
+def test_unknown_names_list_the_known_ones() -> None:
+    """An unknown robot name is refused with the list of known robots."""
+    with pytest.raises(ConfigError, match=r"unknown robot 'nope' \(known: .*planar2dof"):
+        resolve("robots", "nope")
+
+
+def test_missing_file_path_is_refused() -> None:
+    """A YAML path that does not exist is refused naming the path."""
+    with pytest.raises(ConfigError, match="experiment file not found: /no/such.yaml"):
+        resolve("experiments", "/no/such.yaml")
+
+
+def test_malformed_yaml_names_the_line(tmp_path: Path) -> None:
+    """A YAML syntax error is reported with its file and line, in one line."""
+    path = tmp_path / "bad.yaml"
+    path.write_text("robot: planar2dof\ncontroller: [unclosed\n")
+    with pytest.raises(ConfigError, match=r"malformed YAML in .*bad.yaml line \d"):
+        load_yaml(path)
+
+
+def test_unsigned_exponents_are_numbers() -> None:
+    """PyYAML reads 1.0e8 as a string; number() still accepts it."""
+    assert number({"k": "1.0e8"}, "k", "here") == 1e8
+    with pytest.raises(ConfigError, match="here.k: expected a number"):
+        number({"k": "fast"}, "k", "here")
+
+
+def test_demo_experiment_loads_with_exact_integer_period() -> None:
+    """The demo runs 400 steps of exactly 500000 ns."""
+    experiment = load_experiment("planar_p2p_computed_torque")
+    assert (experiment.period_ns, experiment.n_steps) == (500_000, 400)
+    assert experiment.gains["natural_frequency_rad_s"] > 0
+
+
+def test_incomplete_experiment_names_the_missing_field(write_experiment) -> None:
+    """An experiment without a controller section is refused naming it."""
+    path = write_experiment("planar_p2p_computed_torque", controller=None)
+    with pytest.raises(ConfigError, match=r"\.controller: missing"):
+        load_experiment(path)
+
+
+def test_gains_file_of_another_scheme_is_refused(write_experiment) -> None:
+    """Pointing a pid experiment at computed-torque gains is refused."""
+    path = write_experiment("planar_p2p_computed_torque",
+                            controller={"scheme": "pid", "gains": "planar2dof_computed_torque"})
+    with pytest.raises(ConfigError, match="is for scheme 'computed_torque', not 'pid'"):
+        load_experiment(path)
+
+
+def test_negative_rate_override_is_refused() -> None:
+    """A --rate of 0 is refused."""
+    with pytest.raises(ConfigError, match="--rate"):
+        load_experiment("planar_p2p_computed_torque").with_overrides(rate_hz=0.0)

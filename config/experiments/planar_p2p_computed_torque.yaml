@@ -19,5 +19,6 @@ metrics:
   settling_band_m: 1.0e-5       # seed 001 section V: +-10 um required end-point accuracy
   endpoint_window_s: 0.010      # end-point error = largest |error| over the last 10 ms
 paper:                          # seed 001 Table II (planar manipulator, measured by laser)
+  source: "seed 001 Table II, experimental (laser)"
   settling_time_ms: {x: 34.4, y: 36.8}
   endpoint_error_um: {x: 1.82, y: 2.73}

@@ -24,7 +24,7 @@ from pkm_ros.core.errors import PkmError
 def _run(args: argparse.Namespace) -> int:
     from pkm_ros.bag_io import read_record
     from pkm_ros.core.experiment import load_experiment
-    from pkm_ros.core.metrics import experiment_metrics
+    from pkm_ros.core.metrics import experiment_metrics, experiment_plot
     from pkm_ros.core.simulate import build_run
     from pkm_ros.nodes.graph import run_composed, run_processes
     from pkm_ros.report import metrics_table
@@ -50,16 +50,13 @@ def _run(args: argparse.Namespace) -> int:
         print(f"pkm: run stopped: {result.message} (bag written so far: {bag})", file=sys.stderr)
         return 1
     metrics = experiment_metrics(experiment, run.trajectory, record)
-    print(metrics_table(f"{experiment.name} (paper figures: seed Table II, experimental)",
-                        metrics, experiment.paper))
+    source = experiment.paper.get("source", "the paper")
+    print(metrics_table(f"{experiment.name} (paper figures: {source})", metrics,
+                        experiment.paper))
     if args.metrics_json:
         Path(args.metrics_json).write_text(json.dumps(metrics, indent=2) + "\n")
     if args.plot:
-        from pkm_ros.plots import p2p_figure
-
-        p2p_figure(record, run.trajectory.waypoints[-1], run.trajectory.duration_s,
-                   float(experiment.metrics.get("settling_band_m", 1e-5)), Path(args.plot),
-                   f"{experiment.name} ({args.layout}, {experiment.rate_hz:g} Hz)")
+        experiment_plot(experiment, run.trajectory, record, Path(args.plot))
         print(f"plot: {args.plot}")
     return 0
 

@@ -7,6 +7,8 @@ A metric set is a module ``pkm_ros.core.metric_sets.<kind>`` with
 from __future__ import annotations
 
 import importlib
+from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -27,13 +29,26 @@ def settling_time_s(t_s: np.ndarray, error: np.ndarray, band: float, t_end_s: fl
     return float(t_s[violations[-1] + 1] - t_end_s)
 
 
-def experiment_metrics(experiment: Any, trajectory: Any, record: RunRecord) -> dict[str, Any]:
-    """The metrics an experiment asks for (``metrics.kind``, default ``p2p``)."""
+def metric_set(experiment: Any) -> ModuleType:
+    """The module of the experiment's metric set (``metrics.kind``, default ``p2p``)."""
     kind = experiment.metrics.get("kind", "p2p")
     if not isinstance(kind, str) or not kind.isidentifier():
         raise ConfigError(f"{experiment.name}.metrics.kind: invalid metric set {kind!r}")
     try:
-        module = importlib.import_module(f"pkm_ros.core.metric_sets.{kind}")
+        return importlib.import_module(f"pkm_ros.core.metric_sets.{kind}")
     except ModuleNotFoundError:
         raise ConfigError(f"{experiment.name}.metrics.kind: unknown metric set {kind!r}") from None
-    return module.compute(experiment, trajectory, record)
+
+
+def experiment_metrics(experiment: Any, trajectory: Any, record: RunRecord) -> dict[str, Any]:
+    """The metrics an experiment asks for."""
+    return metric_set(experiment).compute(experiment, trajectory, record)
+
+
+def experiment_plot(experiment: Any, trajectory: Any, record: RunRecord, path: Path) -> None:
+    """Write the metric set's paper-style figure of one run to ``path`` (PNG)."""
+    module = metric_set(experiment)
+    if not hasattr(module, "plot"):
+        raise ConfigError(f"{experiment.name}: metric set '{module.__name__.rsplit('.', 1)[-1]}'"
+                          " has no single-run figure")
+    module.plot(experiment, trajectory, record, path)

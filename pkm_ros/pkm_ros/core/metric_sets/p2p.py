@@ -8,6 +8,7 @@ paper's independent laser measurement).
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -15,6 +16,15 @@ import numpy as np
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.metrics import settling_time_s
 from pkm_ros.core.record import RunRecord
+
+
+def plot(experiment: Any, trajectory: Any, record: RunRecord, path: Path) -> None:
+    """Seed 001 Fig. 6-14 views of one run."""
+    from pkm_ros.core.plots import p2p_figure
+
+    p2p_figure(record, trajectory.waypoints[-1], trajectory.duration_s,
+               float(experiment.metrics.get("settling_band_m", 1e-5)), path,
+               f"{experiment.name} ({experiment.rate_hz:g} Hz)")
 
 
 def compute(experiment: Any, trajectory: Any, record: RunRecord) -> dict[str, Any]:

@@ -115,3 +115,20 @@ def test_bench_json_has_the_documented_shape(tmp_path: Path, ros_domain: int) ->
     for layout in ("core", "composed", "processes"):
         entry = figures["planar2dof"][layout]["2000"]
         assert entry["real_time_factor"] > 0 and entry["steps_per_s"] > 0
+
+
+def test_end_stop_stops_the_run_and_leaves_a_readable_bag(tmp_path: Path, ros_domain: int,
+                                                          write_experiment) -> None:
+    """A run driven into an end stop exits 1 naming the event; its bag is complete to that step."""
+    from pkm_ros.bag_io import read_record
+
+    path = write_experiment("planar_p2p_computed_torque", duration_s=1.0, controller={
+        "scheme": "pid", "gains": {"kp": 1.0, "output_lower": [20.0, -1.0],
+                                   "output_upper": [40.0, 1.0]}})
+    out = pkm("run", str(path), "--bag", "bag", cwd=tmp_path, domain=ros_domain)
+    assert out.returncode == 1, out.stderr
+    assert "d1 hit its end stop" in out.stderr
+    record = read_record(tmp_path / "bag", ("x", "y"), "force")
+    assert record.status["level"] == "ERROR"
+    assert 10 < len(record.t_s) < 2001
+    assert record.truth_q[-1, 0] > 0.0995

@@ -1,0 +1,30 @@
+"""Run isolation: concurrent runs on one machine get different ROS domains."""
+
+from __future__ import annotations
+
+import pytest
+
+from pkm_ros.ros_env import DomainLease
+
+
+def test_two_leases_get_different_domains(monkeypatch: pytest.MonkeyPatch) -> None:
+    """While one lease is held, a second lease picks another domain and localhost discovery."""
+    monkeypatch.delenv("ROS_DOMAIN_ID", raising=False)
+    monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
+    first, second = DomainLease(), DomainLease()
+    try:
+        env_a, env_b = first.acquire(), second.acquire()
+        assert env_a["ROS_DOMAIN_ID"] != env_b["ROS_DOMAIN_ID"]
+        assert env_a["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    finally:
+        first.release()
+        second.release()
+
+
+def test_user_domain_is_respected(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A ROS_DOMAIN_ID set by the user is kept and not overridden."""
+    monkeypatch.setenv("ROS_DOMAIN_ID", "42")
+    lease = DomainLease()
+    assert "ROS_DOMAIN_ID" not in lease.acquire()
+    assert lease.domain_id == 42
+    lease.release()

@@ -10,7 +10,7 @@ $(STAMP): requirements.txt pkm_ros/setup.py pkm_interfaces_py/setup.py
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -r requirements.txt
-	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e pkm_interfaces_py -e pkm_ros
+	$(BIN)/python -m pip install --quiet --no-deps -e pkm_interfaces_py -e pkm_ros
 	touch $(STAMP)
 
 demo: $(STAMP)

@@ -3,6 +3,7 @@
     pkm run EXPERIMENT [--layout composed|processes] [--rate HZ] [--duration S] [--bag DIR]
                        [--storage mcap|sqlite3] [--compression none|zstd]
                        [--metrics-json PATH] [--plot PATH]
+    pkm compare EXPERIMENT... [--layout composed|processes|core] [--json PATH] [--plot PATH]
     pkm bench [--json PATH] [--duration S]
 
 Errors in the input (unknown names, malformed YAML, unstable gains, unreachable targets)
@@ -12,7 +13,6 @@ are reported as one line, before any node starts.
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
 import sys
 import time
@@ -22,42 +22,39 @@ from pkm_ros.core.errors import PkmError
 
 
 def _run(args: argparse.Namespace) -> int:
-    from pkm_ros.bag_io import read_record
     from pkm_ros.core.experiment import load_experiment
     from pkm_ros.core.metrics import experiment_metrics, experiment_plot
-    from pkm_ros.core.simulate import build_run
-    from pkm_ros.nodes.graph import run_composed, run_processes
     from pkm_ros.report import metrics_table
-    from pkm_ros.ros_env import DomainLease
+    from pkm_ros.runner import execute
 
     experiment = load_experiment(args.experiment).with_overrides(args.rate, args.duration)
-    run = build_run(experiment)
-    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%dT%H%M%S%fZ")
-    out_dir = Path("runs") / f"{experiment.name}-{stamp}"
-    bag = Path(args.bag) if args.bag else out_dir / "bag"
-    if bag.exists():
-        raise PkmError(f"--bag: {bag} already exists (choose a new directory)")
-    bag.parent.mkdir(parents=True, exist_ok=True)
-    runner = run_composed if args.layout == "composed" else run_processes
-    with DomainLease():
-        result = runner(experiment, bag, storage=args.storage, compression=args.compression)
-    record = read_record(bag, run.robot.task_names, run.robot.command_kind)
-    print(f"{experiment.name}: {run.robot.name}, {experiment.scheme}, {experiment.rate_hz:g} Hz, "
-          f"{args.layout} layout, {result.steps} steps in {result.wall_s:.3f} s wall "
-          f"(real-time factor {experiment.period_s * max(result.steps, 0) / result.wall_s:.2f})")
-    print(f"bag: {bag}")
-    if not result.ok:
-        print(f"pkm: run stopped: {result.message} (bag written so far: {bag})", file=sys.stderr)
+    done = execute(experiment, args.layout, Path(args.bag) if args.bag else None,
+                   args.storage, args.compression)
+    print(f"{experiment.name}: {done.run.robot.name}, {experiment.scheme}, "
+          f"{experiment.rate_hz:g} Hz, {args.layout} layout, {done.steps} steps in "
+          f"{done.wall_s:.3f} s wall (real-time factor {done.real_time_factor:.2f})")
+    print(f"bag: {done.bag}")
+    if not done.ok:
+        print(f"pkm: run stopped: {done.message} (bag written so far: {done.bag})",
+              file=sys.stderr)
         return 1
-    metrics = experiment_metrics(experiment, run.trajectory, record)
+    metrics = experiment_metrics(experiment, done.run.trajectory, done.record)
     source = experiment.paper.get("source", "the paper")
     print(metrics_table(f"{experiment.name} (paper figures: {source})", metrics,
                         experiment.paper))
     if args.metrics_json:
         Path(args.metrics_json).write_text(json.dumps(metrics, indent=2) + "\n")
     if args.plot:
-        experiment_plot(experiment, run.trajectory, record, Path(args.plot))
+        experiment_plot(experiment, done.run.trajectory, done.record, Path(args.plot))
         print(f"plot: {args.plot}")
+    return 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from pkm_ros.compare import compare
+
+    compare(args.experiments, args.layout, Path(args.json) if args.json else None,
+            Path(args.plot) if args.plot else None, args.duration)
     return 0
 
 
@@ -76,7 +73,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run one experiment through the ROS 2 node graph")
     run.add_argument("experiment", help="name in config/experiments or a YAML path")
-    run.add_argument("--layout", choices=("composed", "processes"), default="composed")
+    run.add_argument("--layout", choices=("composed", "processes", "core"), default="composed",
+                     help="composed: one process; processes: one per node; core: no ROS")
     run.add_argument("--rate", type=float, help="control rate [Hz] (default: the experiment's)")
     run.add_argument("--duration", type=float, help="simulated time [s]")
     run.add_argument("--bag", help="bag directory to write (default: runs/<name>-<time>/bag)")
@@ -85,6 +83,14 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--metrics-json", help="write the metrics as JSON here")
     run.add_argument("--plot", help="write the paper-style figure (PNG) here")
     run.set_defaults(handler=_run)
+    comparison = sub.add_parser("compare", help="run experiments and compare their metrics")
+    comparison.add_argument("experiments", nargs="+", help="experiment names or YAML paths")
+    comparison.add_argument("--layout", choices=("composed", "processes", "core"),
+                            default="composed")
+    comparison.add_argument("--duration", type=float, help="simulated time of each run [s]")
+    comparison.add_argument("--json", help="write {experiment: metrics} as JSON here")
+    comparison.add_argument("--plot", help="write the comparison figure (PNG) here")
+    comparison.set_defaults(handler=_compare)
     bench = sub.add_parser("bench", help="steps/s and real-time factor of each layout")
     bench.add_argument("--json", help="write the figures as JSON here")
     bench.add_argument("--duration", type=float, default=0.5, help="simulated time per run [s]")

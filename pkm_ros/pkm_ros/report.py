@@ -18,19 +18,30 @@ def _fmt(value: Any) -> str:
     return str(value)
 
 
+def flatten(metrics: dict[str, Any]) -> dict[str, Any]:
+    """{"a": {"x": 1}, "b": 2} -> {"a.x": 1, "b": 2}."""
+    flat: dict[str, Any] = {}
+    for key, value in metrics.items():
+        if isinstance(value, dict):
+            flat.update({f"{key}.{axis}": component for axis, component in value.items()})
+        else:
+            flat[key] = value
+    return flat
+
+
+def format_rows(rows: list[tuple[Any, ...]]) -> str:
+    """Left-aligned columns; the first row is the header."""
+    cells = [[_fmt(c) if i else str(c) for i, c in enumerate(row)] for row in rows]
+    cells[0] = [str(c) for c in rows[0]]
+    widths = [max(len(row[i]) for row in cells) for i in range(len(cells[0]))]
+    lines = ["  ".join(cell.ljust(w) for cell, w in zip(cells[0], widths)),
+             "  ".join("-" * w for w in widths)]
+    lines += ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)) for row in cells[1:]]
+    return "\n".join(lines)
+
+
 def metrics_table(title: str, metrics: dict[str, Any], paper: dict[str, Any]) -> str:
     """One row per metric component: ours, and the paper's where it gives one."""
-    rows = [("metric", "ours", "paper")]
-    for key, value in metrics.items():
-        reference = paper.get(key)
-        if isinstance(value, dict):
-            for axis, component in value.items():
-                ref = reference.get(axis) if isinstance(reference, dict) else None
-                rows.append((f"{key}.{axis}", _fmt(component), _fmt(ref)))
-        else:
-            rows.append((key, _fmt(value), _fmt(reference)))
-    widths = [max(len(row[i]) for row in rows) for i in range(3)]
-    lines = [title, "  ".join(cell.ljust(w) for cell, w in zip(rows[0], widths)),
-             "  ".join("-" * w for w in widths)]
-    lines += ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)) for row in rows[1:]]
-    return "\n".join(lines)
+    ours, theirs = flatten(metrics), flatten(paper)
+    rows = [("metric", "ours", "paper")] + [(k, v, theirs.get(k)) for k, v in ours.items()]
+    return title + "\n" + format_rows(rows)

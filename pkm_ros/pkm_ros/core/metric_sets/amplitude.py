@@ -16,6 +16,7 @@ the drives' measurements; None if the scheme records none), the largest |voltage
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -83,3 +84,31 @@ def amplitude_metrics(record: RunRecord, skip_s: float,
     commands = record.command[np.isfinite(record.command).all(axis=1)]
     result["max_abs_voltage_v"] = float(np.max(np.abs(commands))) if commands.size else None
     return result
+
+
+def compare_plot(experiments: list[Any], executions: list[Any], path: Path) -> None:
+    """Seed 000 Fig. 5-6 style: desired vs actual per DOF, and the error per DOF, per run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = executions[0].record.task_names
+    fig, axes = plt.subplots(4, 3, figsize=(15, 12), squeeze=False)
+    for j, axis in enumerate(names):
+        scale, unit = (1e3, "mm") if axis in ("x", "y", "z") else (180.0 / np.pi, "deg")
+        top, bottom = axes[2 * (j // 3), j % 3], axes[2 * (j // 3) + 1, j % 3]
+        record = executions[0].record
+        top.plot(record.t_s, record.reference_X[:, j] * scale, "k--", lw=1.0, label="desired")
+        for experiment, done in zip(experiments, executions):
+            r = done.record
+            top.plot(r.t_s, r.truth_X[:, j] * scale, lw=0.9, label=experiment.name)
+            bottom.plot(r.t_s, (r.reference_X[:, j] - r.truth_X[:, j]) * scale, lw=0.9,
+                        label=experiment.name)
+        top.set(title=f"{axis}: desired vs actual", ylabel=f"{axis} [{unit}]")
+        bottom.set(title=f"{axis}: error", xlabel="t [s]", ylabel=f"error [{unit}]")
+        top.legend(fontsize=7)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

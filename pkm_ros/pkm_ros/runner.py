@@ -1,0 +1,83 @@
+"""Run one experiment in a layout and read its record back: what ``pkm run`` and
+``pkm compare`` share. rclpy is imported only for the ROS layouts.
+"""
+
+from __future__ import annotations
+
+import datetime
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from pkm_ros.core.errors import PkmError
+from pkm_ros.core.experiment import Experiment
+from pkm_ros.core.record import RunRecord
+from pkm_ros.core.simulate import RunObjects, build_run, simulate
+
+LAYOUTS = ("composed", "processes", "core")
+
+
+@dataclass
+class Execution:
+    """One finished run.
+
+    Attributes:
+        run: The core objects (robot, trajectory, ...) the run was built from.
+        record: What was recorded (read back from the bag for the ROS layouts).
+        ok: The run completed without an error event.
+        message: The plant's final message.
+        steps: Control steps completed.
+        wall_s: Wall time of the lockstep loop [s].
+        bag: The bag directory, None for the core layout.
+        period_s: Control period [s].
+    """
+
+    run: RunObjects
+    record: RunRecord
+    ok: bool
+    message: str
+    steps: int
+    wall_s: float
+    bag: Path | None
+    period_s: float
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall second."""
+        return self.steps * self.period_s / self.wall_s if self.wall_s else 0.0
+
+
+def default_bag(experiment: Experiment) -> Path:
+    """runs/<name>-<UTC time>/bag."""
+    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%dT%H%M%S%fZ")
+    return Path("runs") / f"{experiment.name}-{stamp}" / "bag"
+
+
+def execute(experiment: Experiment, layout: str = "composed", bag: Path | None = None,
+            storage: str = "mcap", compression: str = "none") -> Execution:
+    """Validate, run and record ``experiment``; the ROS layouts always write a bag."""
+    run = build_run(experiment)
+    if layout == "core":
+        start = time.perf_counter()
+        record = simulate(experiment, run)
+        wall = time.perf_counter() - start
+        ok = record.status.get("level") == "OK"
+        return Execution(run, record, ok, record.status.get("message", ""),
+                         int(record.status.get("steps", len(record.t_s) - 1)), wall, None,
+                         experiment.period_s)
+    if layout not in LAYOUTS:
+        raise PkmError(f"unknown layout '{layout}' (expected one of {', '.join(LAYOUTS)})")
+    from pkm_ros.bag_io import read_record
+    from pkm_ros.nodes.graph import run_composed, run_processes
+    from pkm_ros.ros_env import DomainLease
+
+    bag = bag or default_bag(experiment)
+    if bag.exists():
+        raise PkmError(f"--bag: {bag} already exists (choose a new directory)")
+    bag.parent.mkdir(parents=True, exist_ok=True)
+    graph = run_composed if layout == "composed" else run_processes
+    with DomainLease():
+        result = graph(experiment, bag, storage=storage, compression=compression)
+    record = read_record(bag, run.robot.task_names, run.robot.command_kind)
+    return Execution(run, record, result.ok, result.message, result.steps, result.wall_s, bag,
+                     experiment.period_s)

@@ -1,0 +1,12 @@
+# Adaptive feedforward + PD of seed 004 eq 10-11 for VELOCE. Gains: seed 004 Table 1 (AFFPD column, simulation).
+scheme: affpd
+robot: veloce
+gains:
+  kp: 8000.0          # [N*m/rad] seed 004 Table 1
+  kd: 100.0           # [N*m*s/rad] seed 004 Table 1
+  # diag(K) for Phi = [MTP, MUTP, Ms, Ia, ma_ra, m_load]: seed 004 Table 1 lists five entries
+  # (100, 100, 5e4, 0.5, 0.51) for six parameters; the sixth (m_load) is assumed 100 = K_MTP (notes
+  # pkm-parameters.md 5.1): Y's MTP and m_load columns are identical, so the translating mass adapts at 200.
+  adaptation_gain: [100.0, 100.0, 5.0e4, 0.5, 0.51, 100.0]
+  output_limit: 127.0 # [N*m] seed 004 section 4: TMB0140 peak torque
+  # initial_phi: default the robot's nominal Phi (m_load = 0), "much closed values to the optimal numbers"

@@ -1,0 +1,174 @@
+"""Joint PD control of seed 004 (Saied et al., VELOCE), eq 5:
+
+    Gamma = K_p e + K_d e_dot,   e = q_d - q,   e_dot = q_dot_d - q_dot              (5)
+    Gamma_sat = clip(Gamma, lower, upper)
+
+K_p, K_d diagonal (one value per joint; the seed uses the same on all joints, Table 1).
+q is the encoder reading. e_dot is q_dot_d - q_dot with the drive's velocity if it reports
+one, else the backward difference of e (the VELOCE drives give positions only), the
+discretisation of the existing pid.py (seed 002 eq 35); see ErrorRate.
+
+This module also holds the gain-reading helpers shared by the seed 004 schemes (npd, apd,
+affpd): every gain is finite and >= 0 (GainError naming the field otherwise) and the optional
+output limits must satisfy lower < upper.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from pkm_ros.core.controllers.base import Controller, ControllerInputError, per_joint
+from pkm_ros.core.controllers.estimation import BackwardDifference
+from pkm_ros.core.errors import ConfigError, GainError
+from pkm_ros.core.robots.base import Robot
+from pkm_ros.core.types import Measurement, Reference
+
+
+def gain(data: dict[str, Any], key: str, where: str, n: int,
+         default: float | None = None) -> np.ndarray:
+    """Per-joint gain ``key`` (one number or n numbers), finite and >= 0.
+
+    Raises:
+        ConfigError: Missing, malformed or non-finite (names ``where.key``).
+        GainError: Negative (names ``where.key``).
+    """
+    values = per_joint(data, key, where, n, minimum=None, default=default)
+    if np.any(values < 0.0):
+        raise GainError(f"{where}.{key}: gains must be >= 0, got {data[key]!r}")
+    return values
+
+
+def output_limits(data: dict[str, Any], where: str, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Command limits [N*m]: ``output_limit`` (symmetric), or ``output_lower`` and
+    ``output_upper``, or none (+-inf: only the drive saturates).
+
+    Raises:
+        ConfigError: A limit is malformed, or lower >= upper on some joint.
+    """
+    if "output_limit" in data:
+        limit = per_joint(data, "output_limit", where, n, minimum=None)
+        if np.any(limit <= 0.0):
+            raise ConfigError(f"{where}.output_limit: must be > 0, got {data['output_limit']!r}")
+        return -limit, limit
+    if "output_lower" in data or "output_upper" in data:
+        lower = per_joint(data, "output_lower", where, n, minimum=None)
+        upper = per_joint(data, "output_upper", where, n, minimum=None)
+        if np.any(lower >= upper):
+            raise ConfigError(
+                f"{where}.output_lower: limits inverted or empty (lower {lower}, upper {upper})")
+        return lower, upper
+    return np.full(n, -np.inf), np.full(n, np.inf)
+
+
+def limits_to_mapping(lower: np.ndarray, upper: np.ndarray) -> dict[str, Any]:
+    """Output limits as ROS-parameter-compatible values (empty when unlimited)."""
+    if np.all(np.isinf(lower)) and np.all(np.isinf(upper)):
+        return {}
+    return {"output_lower": lower.tolist(), "output_upper": upper.tolist()}
+
+
+class ErrorRate:
+    """q_dot and e_dot from the measurement, sampled the way pid.py (seed 002 eq 35) does.
+
+    With a drive velocity: q_dot = measured, e_dot = q_dot_d - q_dot (both at t_k). With
+    encoder positions only: q_dot = (q_k - q_k-1)/Ts and e_dot = (e_k - e_k-1)/Ts, so reference
+    and encoder are compared at the same instant (the middle of the last sample); both are 0
+    on the first sample. (Differencing q alone against the analytic q_dot_d(t_k) would bias
+    e_dot by Ts/2 q_ddot_d, i.e. a torque error K_d Ts/2 q_ddot_d.)
+    """
+
+    def __init__(self, n: int) -> None:
+        self._position = BackwardDifference(n)
+        self._error = BackwardDifference(n)
+        self._rate = np.zeros(n)
+
+    def reset(self) -> None:
+        """Forget the previous sample."""
+        self._position.reset()
+        self._error.reset()
+
+    def update(self, measurement: Measurement, reference: Reference, error: np.ndarray,
+               dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(q_dot [rad/s], e_dot [rad/s]) for this sample (views reused every call)."""
+        if measurement.velocity is not None:
+            if not np.all(np.isfinite(measurement.velocity)):
+                raise ControllerInputError("measurement has NaN or inf velocities")
+            np.subtract(reference.velocity, measurement.velocity, out=self._rate)
+            return measurement.velocity, self._rate
+        return (self._position.update(measurement.position, dt_s),
+                self._error.update(error, dt_s))
+
+
+@dataclass(frozen=True)
+class PdConfig:
+    """Gains and limits of eq 5, one value per actuator.
+
+    Attributes:
+        kp: Proportional gain K_p [N*m/rad].
+        kd: Derivative gain K_d [N*m*s/rad].
+        output_lower: Lowest command [N*m] (-inf: none).
+        output_upper: Highest command [N*m] (+inf: none).
+    """
+
+    kp: np.ndarray
+    kd: np.ndarray
+    output_lower: np.ndarray
+    output_upper: np.ndarray
+
+
+def pd_config_from_mapping(data: dict[str, Any], where: str, n: int) -> PdConfig:
+    """PdConfig from ``{kp, kd, output_limit | output_lower + output_upper}``."""
+    lower, upper = output_limits(data, where, n)
+    config = PdConfig(kp=gain(data, "kp", where, n), kd=gain(data, "kd", where, n, default=0.0),
+                      output_lower=lower, output_upper=upper)
+    if np.all(config.kp == 0.0):
+        raise GainError(f"{where}.kp: all zero, the loop would not hold position")
+    return config
+
+
+def pd_config_to_mapping(config: PdConfig) -> dict[str, Any]:
+    """Flat mapping of a PdConfig (inverse of pd_config_from_mapping)."""
+    return {"kp": config.kp.tolist(), "kd": config.kd.tolist(),
+            **limits_to_mapping(config.output_lower, config.output_upper)}
+
+
+class PdController(Controller[PdConfig]):
+    """Independent joint PD (eq 5) with optional output limits."""
+
+    scheme = "pd"
+
+    def __init__(self, robot: Robot, config: PdConfig, period_s: float) -> None:
+        n = robot.n_actuators
+        self._rates = ErrorRate(n)
+        self._error = np.zeros(n)
+        self._raw = np.zeros(n)
+        super().__init__(robot, config, period_s)
+
+    @classmethod
+    def config_from_mapping(cls, data: dict[str, Any], where: str, robot: Robot) -> PdConfig:
+        return pd_config_from_mapping(data, where, robot.n_actuators)
+
+    @staticmethod
+    def config_to_mapping(config: PdConfig) -> dict[str, Any]:
+        return pd_config_to_mapping(config)
+
+    def reset(self) -> None:
+        super().reset()
+        self._rates.reset()
+
+    def update(self, t: float, measurement: Measurement, reference: Reference) -> np.ndarray:
+        """Saturated Gamma [N*m] for time t [s] (eq 5)."""
+        dt = self._step_period(t, measurement, reference)
+        c = self.config
+        np.subtract(reference.position, measurement.position, out=self._error)
+        _, error_dot = self._rates.update(measurement, reference, self._error, dt)
+        np.multiply(c.kp, self._error, out=self._raw)
+        self._raw += c.kd * error_dot
+        np.clip(self._raw, c.output_lower, c.output_upper, out=self._u)
+        return self._u
+
+
+CONTROLLER = PdController

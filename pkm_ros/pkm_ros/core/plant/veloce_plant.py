@@ -1,0 +1,258 @@
+"""VELOCE plant (seed 004): Pinocchio closed chain with full forearm inertia, gravity, 127 N*m
+direct drives and quantizing encoders.
+
+Spanning tree (nv = 16) and loop closures:
+    chain i: rear arm on a revolute joint about w_i at A_i (the motor; rotor inertia as its
+        armature), forearm on a universal joint at the elbow (axes w_i then the arm's radial
+        axis): the parallelogram's centre line. Each parallelogram bar keeps its offset from
+        the centre line constant (both short sides stay parallel to w_i), so the pair moves
+        like one bar of the pair's mass and across-bar inertia; ball-jointed rods spin freely,
+        hence a negligible axial inertia.
+    lower plate part: 3D translation from the world (the four parallelograms and the screw
+        keep both parts from rotating); it carries the tool, the screw's mass and the payload.
+    upper plate part: prismatic along z on the lower part; its coordinate is the separation
+        s = h0 + k theta. The screw turns by theta = (s - h0)/k about a vertical, non-tilting
+        axis, so its (and the payload's) inertia about that axis enters exactly as the
+        armature (I_screw + I_load,zz) / k^2 of this joint.
+    closures: one 3D point contact per chain between the forearm tip and its plate part
+        (12 rows, 4 DOF left).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+
+from pkm_ros.core.errors import EndStopError
+from pkm_ros.core.plant.actuators import ForceSource
+from pkm_ros.core.plant.base import Plant
+from pkm_ros.core.plant.closed_chain import ClosedChain, IntegratorConfig
+from pkm_ros.core.plant.sensors import Encoder
+from pkm_ros.core.robots.veloce import UPPER_CHAINS
+from pkm_ros.core.types import Measurement, Truth
+
+if TYPE_CHECKING:
+    from pkm_ros.core.robots.veloce import Payload, Veloce
+
+FOREARM_AXIAL_INERTIA_KG_M2 = 1e-7  # ball-jointed rods spin freely: a negligible axial inertia
+PLATE_ROTARY_INERTIA_KG_M2 = 1e-4  # plate parts only translate: any positive value is inert
+
+
+class VeloceLayout:
+    """Joint ids and q / v indices of the tree built by `build_pinocchio`."""
+
+    def __init__(self, model: pin.Model, arms: list[int], forearms: list[int], lower: int,
+                 upper: int) -> None:
+        self.arms, self.forearms, self.lower, self.upper = arms, forearms, lower, upper
+        self.arm_q = [model.joints[j].idx_q for j in arms]
+        self.arm_v = [model.joints[j].idx_v for j in arms]
+        self.forearm_q = [model.joints[j].idx_q for j in forearms]
+        self.forearm_v = [model.joints[j].idx_v for j in forearms]
+        self.lower_q = model.joints[lower].idx_q
+        self.lower_v = model.joints[lower].idx_v
+        self.upper_q = model.joints[upper].idx_q
+        self.upper_v = model.joints[upper].idx_v
+
+
+def build_pinocchio(robot: Veloce, payload: Payload,
+                    forearm_inertia_kg_m2: float | None = None,
+                    forearm_axial_inertia_kg_m2: float = FOREARM_AXIAL_INERTIA_KG_M2,
+                    ) -> tuple[pin.Model, list[pin.RigidConstraintModel], VeloceLayout]:
+    """Spanning tree, loop closures and index layout of the robot with ``payload``.
+
+    Args:
+        robot: The robot (geometry and bodies).
+        payload: Mass on the tool (lower part) and its inertia about the tool axis.
+        forearm_inertia_kg_m2: Across-bar inertia of one parallelogram about its centre; None
+            keeps the robot's (a uniform bar: m l^2 / 12). m l^2 / 4 reproduces the paper's
+            split-mass assumption exactly (two point masses m/2 at the ends).
+        forearm_axial_inertia_kg_m2: Inertia of the centre line about itself (0 is allowed:
+            the universal joints leave no spin freedom).
+    """
+    p = robot.params
+    L, ell = p.rear_arm_length_m, p.forearm_length_m
+    i_f = p.forearm_inertia_kg_m2 if forearm_inertia_kg_m2 is None else forearm_inertia_kg_m2
+    model = pin.Model()
+    model.name = robot.name
+    model.gravity.linear[:] = (0.0, 0.0, -robot.g)
+    arm_inertia_com = p.rear_arm_inertia_kg_m2 - p.rear_arm_mass_kg * p.rear_arm_com_m ** 2
+    arm_body = pin.Inertia(p.rear_arm_mass_kg, np.array([p.rear_arm_com_m, 0.0, 0.0]),
+                           np.diag([1e-6, arm_inertia_com, arm_inertia_com]))
+    forearm_body = pin.Inertia(p.forearm_mass_kg, np.array([0.0, 0.0, -0.5 * ell]),
+                               np.diag([i_f, i_f, forearm_axial_inertia_kg_m2]))
+    arms, forearms = [], []
+    for i in range(4):
+        frame = np.column_stack([robot.radial[i], robot.tangential[i], [0.0, 0.0, 1.0]])
+        arm = model.addJoint(0, pin.JointModelRY(), pin.SE3(frame, robot.base_points[i]),
+                             f"q{i + 1}")
+        model.appendBodyToJoint(arm, arm_body, pin.SE3.Identity())
+        forearm = model.addJoint(
+            arm, pin.JointModelUniversal(np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0])),
+            pin.SE3(np.eye(3), np.array([L, 0.0, 0.0])), f"forearm{i + 1}")
+        model.appendBodyToJoint(forearm, forearm_body, pin.SE3.Identity())
+        arms.append(arm)
+        forearms.append(forearm)
+    plate_inertia = PLATE_ROTARY_INERTIA_KG_M2 * np.eye(3)
+    lower = model.addJoint(0, pin.JointModelTranslation(), pin.SE3.Identity(), "plate_lower")
+    model.appendBodyToJoint(lower, pin.Inertia(p.lower_plate_mass_kg, np.zeros(3), plate_inertia),
+                            pin.SE3.Identity())
+    if payload.mass_kg > 0.0:
+        model.appendBodyToJoint(lower, pin.Inertia(payload.mass_kg, np.zeros(3), plate_inertia),
+                                pin.SE3.Identity())
+    upper = model.addJoint(lower, pin.JointModelPZ(), pin.SE3.Identity(), "plate_separation")
+    model.appendBodyToJoint(upper, pin.Inertia(p.upper_plate_mass_kg, np.zeros(3), plate_inertia),
+                            pin.SE3.Identity())
+    armature = np.zeros(model.nv)
+    layout = VeloceLayout(model, arms, forearms, lower, upper)
+    for v in layout.arm_v:
+        armature[v] = p.rotor_inertia_kg_m2
+    k = robot.k
+    armature[layout.upper_v] = (p.screw_inertia_kg_m2 + payload.inertia_zz_kg_m2) / (k * k)
+    model.armature = armature
+    tip = pin.SE3(np.eye(3), np.array([0.0, 0.0, -ell]))
+    constraints = []
+    for i in range(4):
+        part = upper if UPPER_CHAINS[i] else lower
+        constraints.append(pin.RigidConstraintModel(
+            pin.ContactType.CONTACT_3D, model, forearms[i], tip, part,
+            pin.SE3(np.eye(3), robot.plate_offsets[i]), pin.ReferenceFrame.LOCAL))
+    return model, constraints, layout
+
+
+def chain_state(robot: Veloce, model: pin.Model, layout: VeloceLayout, X: np.ndarray,
+                X_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pinocchio (Q, V) of the tree for the task state (X, X_dot) (closures satisfied)."""
+    p = robot.params
+    ell = p.forearm_length_m
+    q = robot.ik(X)
+    s, g, d, A = robot.chain_vectors(X, q)
+    q_dot = (A @ X_dot) / d
+    s_dot = np.tile(X_dot[:3], (4, 1))
+    s_dot[:, 2] += UPPER_CHAINS * robot.k * X_dot[3]
+    s_dot -= g * q_dot[:, None]
+    Q = pin.neutral(model)
+    V = np.zeros(model.nv)
+    for i in range(4):
+        Q[layout.arm_q[i]] = q[i]
+        V[layout.arm_v[i]] = q_dot[i]
+        w = robot.tangential[i]
+        frame = np.column_stack([robot.radial[i], w, [0.0, 0.0, 1.0]])
+        R_arm = frame @ pin.exp3(np.array([0.0, q[i], 0.0]))
+        n, n_dot = s[i] / ell, s_dot[i] / ell
+        b = R_arm.T @ n
+        b_dot = R_arm.T @ (n_dot - np.cross(q_dot[i] * w, n))
+        phi2 = math.asin(float(np.clip(b[1], -1.0, 1.0)))
+        phi1 = math.atan2(-float(b[0]), -float(b[2]))
+        c1, s1, c2, s2 = math.cos(phi1), math.sin(phi1), math.cos(phi2), math.sin(phi2)
+        # b = (-sin phi1 cos phi2, sin phi2, -cos phi1 cos phi2) for R = Ry(phi1) Rx(phi2)
+        jac = np.array([[-c1 * c2, s1 * s2], [0.0, c2], [s1 * c2, c1 * s2]])
+        rates = np.linalg.lstsq(jac, b_dot, rcond=None)[0]
+        Q[layout.forearm_q[i]:layout.forearm_q[i] + 2] = (phi1, phi2)
+        V[layout.forearm_v[i]:layout.forearm_v[i] + 2] = rates
+    Q[layout.lower_q:layout.lower_q + 3] = X[:3]
+    V[layout.lower_v:layout.lower_v + 3] = X_dot[:3]
+    Q[layout.upper_q] = robot.separation(float(X[3]))
+    V[layout.upper_v] = robot.k * X_dot[3]
+    return Q, V
+
+
+class VelocePlant(Plant):
+    """VELOCE as the truth: closed-chain rigid bodies, saturated direct drives, encoders.
+
+    End stops: leaving [q_min, q_max] raises EndStopError (the run stops with that event).
+    """
+
+    command_kind = "torque"
+
+    def __init__(self, robot: Veloce, payload: Payload,
+                 integrator: IntegratorConfig | None = None) -> None:
+        """Args:
+            robot: The robot.
+            payload: Mass on the tool (the plant's truth).
+            integrator: Integration settings (default: the robot YAML's ``plant`` section).
+        """
+        self.robot = robot
+        self.payload = payload
+        self.n_actuators = 4
+        model, constraints, layout = build_pinocchio(robot, payload)
+        self.layout = layout
+        self.chain = ClosedChain(model, constraints, layout.arm_v, integrator or robot.integrator)
+        p = robot.params
+        self.actuators = ForceSource(np.full(4, p.torque_limit_n_m), command_kind="torque")
+        self.encoders = Encoder(np.full(4, p.encoder_resolution_rad))
+        self._measurement = Measurement(position=np.zeros(4))
+        self._q = np.zeros(4)
+        self._v = np.zeros(4)
+        self._arm_q = np.array(layout.arm_q)
+        self._arm_v = np.array(layout.arm_v)
+        self._lower, self._upper = robot.actuator_lower, robot.actuator_upper
+        self._gap_data = model.createData()
+        self._closures = [(c.joint1_id, c.joint1_placement.translation.copy(), c.joint2_id,
+                           c.joint2_placement.translation.copy()) for c in self.chain.constraints]
+
+    def reset(self, X0: np.ndarray) -> None:
+        """Rest at pose ``X0`` [m, rad]; raises WorkspaceError if it is unreachable."""
+        self.robot.check_workspace(X0)
+        Q, V = chain_state(self.robot, self.chain.model, self.layout,
+                           np.asarray(X0, float), np.zeros(4))
+        self.chain.set_state(Q, V)
+        self.actuators.reset()
+        self._sync()
+
+    def step(self, u: np.ndarray, dt_s: float) -> None:
+        """Integrate one control period with the motor torques ``u`` [N*m] held."""
+        n, h = self.chain.substeps(dt_s)
+        effort = self.actuators.substep(u, self._q, self._v, dt_s)
+        for _ in range(n):
+            self.chain.advance(effort, h)
+        self._sync()
+        q = self._q
+        if (q < self._lower).any() or (q > self._upper).any():
+            i = int(np.argmax((q < self._lower) | (q > self._upper)))
+            raise EndStopError(
+                f"actuator {self.robot.actuator_names[i]} hit its end stop at {q[i]:.6f} rad "
+                f"(range [{self._lower[i]:g}, {self._upper[i]:g}] rad)")
+
+    def _sync(self) -> None:
+        self._q[:] = self.chain.q[self._arm_q]
+        self._v[:] = self.chain.v[self._arm_v]
+
+    def measure(self) -> Measurement:
+        """Encoder angles of q1..q4 [rad] (no velocity: the drives report positions only)."""
+        self._measurement.position = self.encoders.read(self._q)
+        return self._measurement
+
+    def task_pose(self) -> np.ndarray:
+        """Plate pose (x, y, z, theta_z) [m, rad] from the tree state."""
+        q, lo, up = self.chain.q, self.layout.lower_q, self.layout.upper_q
+        return np.array([q[lo], q[lo + 1], q[lo + 2],
+                         (q[up] - self.robot.params.plate_separation_m) / self.robot.k])
+
+    def truth(self) -> Truth:
+        """Plate pose and velocity, actuator state, applied torques [N*m] and closure gap."""
+        v, lo, up = self.chain.v, self.layout.lower_v, self.layout.upper_v
+        return Truth(
+            task_position=self.task_pose(),
+            task_velocity=np.array([v[lo], v[lo + 1], v[lo + 2], v[up] / self.robot.k]),
+            actuator_position=self._q.copy(),
+            actuator_velocity=self._v.copy(),
+            actuator_effort=self.actuators._effort.copy(),
+            loop_closure_gap_m=self.loop_closure_gap(),
+        )
+
+    def loop_closure_gap(self) -> float:
+        """Largest distance between the two points of any loop closure [m].
+
+        The same quantity as ClosedChain.loop_closure_gap, with fewer temporary objects (it is
+        evaluated every step).
+        """
+        pin.forwardKinematics(self.chain.model, self._gap_data, self.chain.q)
+        placements = self._gap_data.oMi
+        worst = 0.0
+        for joint1, point1, joint2, point2 in self._closures:
+            d = placements[joint1].act(point1) - placements[joint2].act(point2)
+            worst = max(worst, math.sqrt(float(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])))
+        return worst

@@ -1,0 +1,132 @@
+"""Adaptive feedforward + PD of seed 004 eq 10-11 with the VELOCE regressor."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from pkm_ros.core.controllers import build_controller
+from pkm_ros.core.controllers.base import ControllerInputError
+from pkm_ros.core.errors import ConfigError, GainError
+from pkm_ros.core.experiment import load_experiment
+from pkm_ros.core.robots import load_robot
+from pkm_ros.core.simulate import simulate
+from pkm_ros.core.types import Measurement, Reference
+
+ROBOT = load_robot("veloce")
+TS = 1e-4
+K = [100.0, 100.0, 5.0e4, 0.5, 0.51, 100.0]
+GAINS = {"kp": 8000.0, "kd": 100.0, "adaptation_gain": K}
+X_D = np.array([-0.05, 0.02, -0.72, -0.3])
+X_DOT_D = np.array([-0.2, 0.4, 0.3, -2.0])
+X_DDOT_D = np.array([-5.0, 2.0, 6.0, -30.0])
+
+
+def reference(t: float, with_task: bool = True) -> Reference:
+    """Joint reference of the task path X_D + t X_DOT_D + t^2/2 X_DDOT_D."""
+    X = X_D + t * X_DOT_D + 0.5 * t * t * X_DDOT_D
+    X_dot = X_DOT_D + t * X_DDOT_D
+    q, q_dot, q_ddot = ROBOT.joint_reference(X, X_dot, X_DDOT_D)
+    if not with_task:
+        return Reference(position=q, velocity=q_dot, acceleration=q_ddot)
+    return Reference(position=q, velocity=q_dot, acceleration=q_ddot, task_position=X,
+                     task_velocity=X_dot, task_acceleration=X_DDOT_D.copy())
+
+
+def measurements() -> list[np.ndarray]:
+    """Encoder angles a little off the reference at t = 0 and t = Ts."""
+    q0 = reference(0.0).position - np.array([3e-4, -2e-4, 1e-4, 5e-5])
+    return [q0, q0 + TS * reference(0.0).velocity + np.array([2e-6, -1e-6, 0.0, 3e-6])]
+
+
+def test_two_updates_match_eq_10_and_the_euler_step_of_eq_11() -> None:
+    """u_k = Y_k Phi_k + tau_FB,k and Phi_k+1 = Phi_k + Ts K Y_k^T tau_FB,k, Y on the reference."""
+    controller = build_controller("affpd", ROBOT, GAINS, TS)
+    phi = ROBOT.paper_parameters.vector()
+    previous_error = None
+    for k, q in enumerate(measurements()):
+        ref = reference(k * TS)
+        u = controller.update(k * TS, Measurement(position=q.copy()), ref).copy()
+        Y = ROBOT.regressor(ref.position, ref.velocity, ref.acceleration)
+        error = ref.position - q
+        error_dot = 0.0 * error if previous_error is None else (error - previous_error) / TS
+        feedback = 8000.0 * error + 100.0 * error_dot
+        assert_allclose(u, Y @ phi + feedback, rtol=1e-10, atol=1e-10)
+        phi = phi + TS * np.array(K) * (Y.T @ feedback)
+        assert_allclose(controller.internal_state(), phi, rtol=1e-12, atol=1e-15)
+        previous_error = error
+
+
+def test_reference_without_task_fields_uses_the_joint_regressor() -> None:
+    """Without the task pose the regressor is evaluated from (q_d, q_dot_d, q_ddot_d) by FK."""
+    with_task = build_controller("affpd", ROBOT, GAINS, TS)
+    without = build_controller("affpd", ROBOT, GAINS, TS)
+    for k, q in enumerate(measurements()):
+        u1 = with_task.update(k * TS, Measurement(position=q.copy()), reference(k * TS)).copy()
+        u2 = without.update(k * TS, Measurement(position=q.copy()), reference(k * TS, False))
+        assert_allclose(u1, u2, rtol=1e-10, atol=1e-10)
+
+
+def test_estimates_are_named_and_reset_to_the_initial_vector() -> None:
+    """internal_state names the six estimates; reset restores initial_phi."""
+    initial = [0.5, 0.2, 0.5, 0.025, 0.04, 0.1]
+    controller = build_controller("affpd", ROBOT, {**GAINS, "initial_phi": initial}, TS)
+    assert controller.internal_state_names() == (
+        "phi_hat_MTP", "phi_hat_MUTP", "phi_hat_Ms", "phi_hat_Ia", "phi_hat_ma_ra",
+        "phi_hat_m_load")
+    controller.update(0.0, Measurement(position=measurements()[0]), reference(0.0))
+    assert not np.allclose(controller.internal_state(), initial)
+    controller.reset()
+    assert_allclose(controller.internal_state(), initial)
+
+
+def test_zero_adaptation_gain_is_a_fixed_feedforward() -> None:
+    """With K = 0 the estimate never moves."""
+    controller = build_controller("affpd", ROBOT, {**GAINS, "adaptation_gain": 0.0}, TS)
+    for k, q in enumerate(measurements()):
+        controller.update(k * TS, Measurement(position=q), reference(k * TS))
+    assert_allclose(controller.internal_state(), ROBOT.paper_parameters.vector())
+
+
+def test_bad_adaptation_gains_are_refused() -> None:
+    """Five K entries, a negative K, inverted limits or a negative initial mass are refused."""
+    with pytest.raises(ConfigError, match=r"adaptation_gain: expected 1 or 6 values, got 5"):
+        build_controller("affpd", ROBOT, {**GAINS, "adaptation_gain": K[:5]}, TS)
+    with pytest.raises(GainError, match=r"adaptation_gain: gains must be >= 0"):
+        build_controller("affpd", ROBOT, {**GAINS, "adaptation_gain": [-1.0, *K[1:]]}, TS)
+    with pytest.raises(ConfigError, match="limits inverted"):
+        build_controller("affpd", ROBOT, {**GAINS, "output_lower": 5.0, "output_upper": -5.0},
+                         TS)
+    with pytest.raises(ConfigError, match=r"initial_phi: values must be finite and >= 0"):
+        build_controller("affpd", ROBOT, {**GAINS, "initial_phi": [0.6, 0.25, 0.6, 0.03, 0.05,
+                                                                   -1.0]}, TS)
+
+
+def test_nan_measurement_is_refused() -> None:
+    """A NaN encoder angle raises ControllerInputError and leaves the estimate untouched."""
+    controller = build_controller("affpd", ROBOT, GAINS, TS)
+    with pytest.raises(ControllerInputError, match="NaN"):
+        controller.update(0.0, Measurement(position=np.full(4, np.nan)), reference(0.0))
+    assert_allclose(controller.internal_state(), ROBOT.paper_parameters.vector())
+
+
+def test_config_round_trips_through_its_mapping() -> None:
+    """config_to_mapping then config_from_mapping gives the same gains and start vector."""
+    cls = type(build_controller("affpd", ROBOT, GAINS, TS))
+    config = cls.config_from_mapping(GAINS, "affpd", ROBOT)
+    again = cls.config_from_mapping(cls.config_to_mapping(config), "affpd", ROBOT)
+    assert_allclose(again.adaptation_gain, config.adaptation_gain)
+    assert_allclose(again.initial_phi, config.initial_phi)
+
+
+def test_unknown_payload_is_learned_into_the_translating_mass() -> None:
+    """With a hidden 1 kg payload, 0.6 s of the cycle moves MTP + m_load from 0.6 toward 1.6 kg."""
+    experiment = load_experiment("veloce_p2p_affpd_payload").with_overrides(duration_s=0.6)
+    record = simulate(experiment)
+    assert record.status["level"] == "OK"
+    names = record.controller_state_names
+    total = (record.controller_state[:, names.index("phi_hat_MTP")]
+             + record.controller_state[:, names.index("phi_hat_m_load")])
+    assert abs(total[0] - 0.6) < 0.05
+    assert abs(total[-2] - 1.6) < 0.1

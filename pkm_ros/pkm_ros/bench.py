@@ -56,16 +56,20 @@ def _graph(experiment: Experiment, layout: str) -> dict[str, float]:
 
 
 def run_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None,
-              layouts: tuple[str, ...] = ("core", "composed", "processes")) -> dict[str, Any]:
-    """Measure every robot of config/bench.yaml; print a table; return the JSON shape
-    ``{robot: {layout: {rate_hz: {"real_time_factor": ..., "steps_per_s": ...}}}}``."""
+              layouts: tuple[str, ...] = ("core", "composed", "processes"),
+              only: tuple[str, ...] = ()) -> dict[str, Any]:
+    """Measure every entry of config/bench.yaml (or those named in ``only``); print a table;
+    return ``{entry: {layout: {rate_hz: {"real_time_factor": ..., "steps_per_s": ...}}}}``
+    (an entry is a robot, or robot/scheme where a robot has several)."""
     from pkm_ros.ros_env import DomainLease
 
     plan = load_yaml(config_dir() / "bench.yaml")
     results: dict[str, Any] = {}
-    print(f"{'robot':<14}{'layout':<11}{'rate [Hz]':>10}{'steps/s':>11}{'RTF':>8}  notes")
+    print(f"{'entry':<24}{'layout':<11}{'rate [Hz]':>10}{'steps/s':>11}{'RTF':>8}  notes")
     with DomainLease():
         for robot, entry in plan.items():
+            if only and robot not in only:
+                continue
             base = load_experiment(entry["experiment"])
             for rate in rates_hz or tuple(entry["rates_hz"]):
                 experiment = base.with_overrides(rate_hz=float(rate), duration_s=duration_s)
@@ -76,6 +80,6 @@ def run_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None
                     if "plant_step_us" in figures:
                         notes = (f"plant {figures['plant_step_us']:.0f} us/step, controller "
                                  f"{figures['controller_update_us']:.0f} us/update")
-                    print(f"{robot:<14}{layout:<11}{rate:>10.0f}{figures['steps_per_s']:>11.0f}"
+                    print(f"{robot:<24}{layout:<11}{rate:>10.0f}{figures['steps_per_s']:>11.0f}"
                           f"{figures['real_time_factor']:>8.2f}  {notes or figures.get('error', '')}")
     return results

@@ -4,7 +4,7 @@
                        [--storage mcap|sqlite3] [--compression none|zstd]
                        [--metrics-json PATH] [--plot PATH]
     pkm compare EXPERIMENT... [--layout composed|processes|core] [--json PATH] [--plot PATH]
-    pkm bench [--json PATH] [--duration S]
+    pkm bench [--json PATH] [--duration S] [--rates HZ...] [--only ENTRY...]
 
 Errors in the input (unknown names, malformed YAML, unstable gains, unreachable targets)
 are reported as one line, before any node starts.
@@ -61,7 +61,9 @@ def _compare(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from pkm_ros.bench import run_bench
 
-    results = run_bench(duration_s=args.duration, rates_hz=tuple(args.rates))
+    results = run_bench(duration_s=args.duration,
+                        rates_hz=tuple(args.rates) if args.rates else None,
+                        only=tuple(args.only))
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
     return 0
@@ -94,8 +96,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="steps/s and real-time factor of each layout")
     bench.add_argument("--json", help="write the figures as JSON here")
     bench.add_argument("--duration", type=float, default=0.5, help="simulated time per run [s]")
-    bench.add_argument("--rates", type=float, nargs="+", default=[2000.0, 10000.0],
-                       help="control rates [Hz]")
+    bench.add_argument("--rates", type=float, nargs="+",
+                       help="control rates [Hz] (default: each entry's, config/bench.yaml)")
+    bench.add_argument("--only", nargs="+", default=[], help="entries of config/bench.yaml")
     bench.set_defaults(handler=_bench)
     return parser
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 from numpy.testing import assert_array_equal
 
 from pkm_ros.bag_io import read_record
@@ -47,3 +48,22 @@ def test_command_delay_parameter_matches_the_core_loop(ros_domain: int, tmp_path
     assert_array_equal(recorded.effort, core.effort)
     assert_array_equal(recorded.effort[1], np.zeros(2))
     assert_array_equal(recorded.effort[2], np.clip(recorded.command[0], -40, 40))
+
+
+@pytest.mark.parametrize("name, command_kind", [("stewart_sine_cascade_lag", "voltage"),
+                                                ("veloce_p2p_affpd", "torque")])
+def test_other_robots_agree_across_layouts(ros_domain: int, tmp_path: Path, name: str,
+                                           command_kind: str) -> None:
+    """Stewart (voltages, 10 kHz) and VELOCE (torques, 10 kHz) give the core loop's traces."""
+    experiment = load_experiment(name).with_overrides(duration_s=0.01)
+    robot_tasks = simulate(experiment).task_names
+    for layout, runner in (("composed", run_composed), ("processes", run_processes)):
+        result = runner(experiment, tmp_path / layout)
+        assert result.ok and result.steps == 100, (layout, result.message)
+    core = simulate(experiment)
+    for layout in ("composed", "processes"):
+        recorded = read_record(tmp_path / layout, robot_tasks, command_kind)
+        assert_array_equal(recorded.encoder, core.encoder)
+        assert_array_equal(recorded.command[:-1], core.command[:-1])
+        if core.controller_state_names:
+            assert_array_equal(recorded.controller_state[:-1], core.controller_state[:-1])

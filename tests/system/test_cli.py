@@ -108,7 +108,8 @@ def test_bad_experiments_are_refused_before_the_run(tmp_path: Path, ros_domain: 
 
 def test_bench_json_has_the_documented_shape(tmp_path: Path, ros_domain: int) -> None:
     """``pkm bench --json`` writes {robot: {layout: {rate_hz: {real_time_factor, steps_per_s}}}}."""
-    out = pkm("bench", "--duration", "0.02", "--rates", "2000", "--json", "b.json", cwd=tmp_path,
+    out = pkm("bench", "--duration", "0.02", "--rates", "2000", "--only", "planar2dof", "--json",
+              "b.json", cwd=tmp_path,
               domain=ros_domain)
     assert out.returncode == 0, out.stderr
     figures = json.loads((tmp_path / "b.json").read_text())

@@ -67,6 +67,11 @@ class ControllerNode(Node):
         self.create_subscription(convert.JointState, topics.ENCODER_STATE, self.on_state, qos.LOOP)
         self.create_subscription(convert.JointTrajectory, topics.REFERENCE_JOINT,
                                  self.on_reference, qos.LOOP)
+        self._task_references: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None
+        if self.scheme.uses_task_reference:
+            self._task_references = {}
+            self.create_subscription(convert.JointTrajectory, topics.REFERENCE_TASK,
+                                     self.on_task_reference, qos.LOOP)
         finish_with_plant(self, self.done)
 
     # -- gains as parameters ----------------------------------------------------------------------
@@ -110,18 +115,32 @@ class ControllerNode(Node):
                 self._references[t_ns] = (q, q_dot, q_ddot)
         self._try_update()
 
+    def on_task_reference(self, msg: convert.JointTrajectory) -> None:
+        """Store the task chunk's points by stamp (schemes that use the task reference)."""
+        assert self._task_references is not None
+        for t_ns, X, X_dot, X_ddot in convert.chunk_points(msg):
+            if t_ns > self._answered_ns:
+                self._task_references[t_ns] = (X, X_dot, X_ddot)
+        self._try_update()
+
     def _try_update(self) -> None:
         if self._pending is None or self._pending[0] not in self._references:
+            return
+        tasks = self._task_references
+        if tasks is not None and self._pending[0] not in tasks:
             return
         t_ns, position, velocity, current = self._pending
         self._pending = None
         q, q_dot, q_ddot = self._references.pop(t_ns)
+        reference = Reference(position=q, velocity=q_dot, acceleration=q_ddot)
+        if tasks is not None:
+            (reference.task_position, reference.task_velocity,
+             reference.task_acceleration) = tasks.pop(t_ns)
         self._measurement.position = position
         self._measurement.velocity = velocity
         self._measurement.current = current
         try:
-            u = self.controller.update(t_ns * 1e-9, self._measurement,
-                                       Reference(position=q, velocity=q_dot, acceleration=q_ddot))
+            u = self.controller.update(t_ns * 1e-9, self._measurement, reference)
         except PkmError as error:
             self.diagnostics.report(ERROR, f"t = {t_ns * 1e-9:.6f} s: {error}", t_ns=t_ns)
             return

@@ -56,6 +56,7 @@ class AffpdController(Controller[AffpdConfig]):
     """PD feedback plus the regressor feedforward on the desired trajectory, adapted online."""
 
     scheme = "affpd"
+    uses_task_reference = True  # FK guess / task-space regressor from the task reference
 
     def __init__(self, robot: Robot, config: AffpdConfig, period_s: float) -> None:
         if not hasattr(robot, "regressor"):

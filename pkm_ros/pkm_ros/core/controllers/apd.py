@@ -76,6 +76,7 @@ class ApdController(Controller[ApdConfig]):
     """PD+ with the robot's paper model at the measured state (eq 9)."""
 
     scheme = "apd"
+    uses_task_reference = True  # FK guess / task-space regressor from the task reference
 
     def __init__(self, robot: Robot, config: ApdConfig, period_s: float) -> None:
         if not hasattr(robot, "passivity_torque"):

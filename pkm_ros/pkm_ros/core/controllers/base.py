@@ -23,12 +23,15 @@ class Controller(ABC, Generic[ConfigT]):
 
     Attributes:
         scheme: Name of the scheme (its module name).
+        uses_task_reference: The law reads ``reference.task_*`` too (the node then waits for
+            the task reference of each step as well as the joint one).
         robot: The robot, whose paper model the law may use.
         config: The typed gains in force.
         period_s: Nominal sample period Ts [s].
     """
 
     scheme: ClassVar[str]
+    uses_task_reference: ClassVar[bool] = False
 
     def __init__(self, robot: Robot, config: ConfigT, period_s: float) -> None:
         if not np.isfinite(period_s) or period_s <= 0.0:

@@ -14,8 +14,12 @@ import numpy as np
 LINEAR = ("x", "y", "z")
 
 
-def task_to_position_quaternion(names: Sequence[str], X: Sequence[float]
-                                ) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+Vector3 = tuple[float, float, float]
+Quaternion = tuple[float, float, float, float]
+
+
+def task_to_position_quaternion(names: Sequence[str],
+                                X: Sequence[float]) -> tuple[Vector3, Quaternion]:
     """((x, y, z), (qx, qy, qz, qw)) of a task pose; absent coordinates are zero."""
     values = dict(zip(names, (float(v) for v in X)))
     position = tuple(values.get(axis, 0.0) for axis in LINEAR)

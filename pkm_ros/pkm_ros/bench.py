@@ -80,6 +80,7 @@ def run_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None
                     if "plant_step_us" in figures:
                         notes = (f"plant {figures['plant_step_us']:.0f} us/step, controller "
                                  f"{figures['controller_update_us']:.0f} us/update")
+                    notes = notes or str(figures.get("error", ""))
                     print(f"{robot:<24}{layout:<11}{rate:>10.0f}{figures['steps_per_s']:>11.0f}"
-                          f"{figures['real_time_factor']:>8.2f}  {notes or figures.get('error', '')}")
+                          f"{figures['real_time_factor']:>8.2f}  {notes}")
     return results

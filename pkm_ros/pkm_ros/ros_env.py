@@ -47,7 +47,8 @@ class DomainLease:
             self.domain_id = domain
             env["ROS_DOMAIN_ID"] = str(domain)
             return env
-        raise RuntimeError("no free ROS domain ID (1-101) on this machine: too many concurrent runs")
+        raise RuntimeError("no free ROS domain ID (1-101) on this machine: "
+                           "too many concurrent runs")
 
     def release(self) -> None:
         """Free the domain ID."""

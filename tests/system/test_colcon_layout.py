@@ -54,7 +54,7 @@ def test_ament_index_resolves_every_executable(install: Path) -> None:
 
 def test_installed_plant_runs_and_stops_cleanly_on_sigint(install: Path, tmp_path: Path,
                                                          ros_domain: int) -> None:
-    """``ros2 run pkm_ros plant`` with an experiment name starts (config from share/) and exits 0."""
+    """``ros2 run pkm_ros plant`` with an experiment name starts (share/ config), exits 0."""
     env = sourced_env(install)
     env.update(ROS_DOMAIN_ID=str(ros_domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     exe = install / "pkm_ros" / "lib" / "pkm_ros" / "plant"

@@ -6,6 +6,7 @@ checks its unit, so a parameter without unit or source cannot enter a model.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 from collections.abc import Mapping
@@ -72,7 +73,8 @@ def load_yaml(path: Path) -> dict[str, Any]:
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError(f"malformed YAML in {path}{where}: {getattr(error, 'problem', error)}") from None
+        problem = getattr(error, "problem", error)
+        raise ConfigError(f"malformed YAML in {path}{where}: {problem}") from None
     except OSError as error:
         raise ConfigError(f"cannot read {path}: {error.strerror}") from None
     if not isinstance(data, dict):
@@ -106,10 +108,8 @@ def number(data: Mapping[str, Any], key: str, where: str, *, positive: bool = Fa
     value = data[key]
     if isinstance(value, str):
         # PyYAML (YAML 1.1) reads exponents without a sign, e.g. 1.0e8, as strings.
-        try:
+        with contextlib.suppress(ValueError):
             value = float(value)
-        except ValueError:
-            pass
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"{where}.{key}: expected a number, got {value!r}")
     value = float(value)

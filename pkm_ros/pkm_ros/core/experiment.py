@@ -47,7 +47,7 @@ class Experiment:
     @property
     def period_ns(self) -> int:
         """Control period as an integer number of nanoseconds (stamps are exact multiples)."""
-        return int(round(1e9 / self.rate_hz))
+        return round(1e9 / self.rate_hz)
 
     @property
     def period_s(self) -> float:
@@ -57,7 +57,7 @@ class Experiment:
     @property
     def n_steps(self) -> int:
         """Number of control periods simulated."""
-        return int(round(self.duration_s * 1e9 / self.period_ns))
+        return round(self.duration_s * 1e9 / self.period_ns)
 
     def with_overrides(self, rate_hz: float | None = None,
                        duration_s: float | None = None) -> Experiment:
@@ -98,7 +98,8 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
                 f"'{gains_file.get('scheme')}', not '{scheme}'")
         gains = section(gains_file, "gains", gains_path.stem)
     elif not isinstance(gains, dict):
-        raise ConfigError(f"{where}.controller.gains: expected a controller config name or a mapping")
+        raise ConfigError(
+            f"{where}.controller.gains: expected a controller config name or a mapping")
     timing = data.get("timing", "lockstep")
     if timing not in TIMING_MODES:
         raise ConfigError(f"{where}.timing: expected one of {TIMING_MODES}, got {timing!r}")

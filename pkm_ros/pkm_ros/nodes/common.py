@@ -58,14 +58,21 @@ class Diagnostics:
         return self._publisher
 
 
+def run_end_status(msg: convert.DiagnosticArray) -> DiagnosticStatus | None:
+    """The plant's end-of-run status in ``msg`` (OK "done" or ERROR), if there is one."""
+    for status in msg.status:
+        if status.name == "plant" and status.message != "started" and status.level in (OK, ERROR):
+            return status
+    return None
+
+
 def finish_with_plant(node: Node, done: Future) -> None:
     """Complete ``done`` when the plant reports the end of the run on /diagnostics."""
 
     def on_diagnostics(msg: convert.DiagnosticArray) -> None:
-        for status in msg.status:
-            if status.name == "plant" and status.message != "started" and \
-                    status.level in (OK, ERROR) and not done.done():
-                done.set_result(status.level)
+        status = run_end_status(msg)
+        if status is not None and not done.done():
+            done.set_result(status.level)
 
     node.create_subscription(convert.DiagnosticArray, topics.DIAGNOSTICS, on_diagnostics,
                              qos.DIAGNOSTICS)

@@ -24,6 +24,7 @@ from rclpy.task import Future
 
 from pkm_interfaces_py import qos, topics
 from pkm_ros.core.experiment import Experiment
+from pkm_ros.nodes.common import run_end_status
 
 LAYOUTS = ("composed", "processes")
 
@@ -187,17 +188,15 @@ class _Supervisor(Node):
                                  qos.DIAGNOSTICS)
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
-        for status in msg.status:
-            if status.name != "plant":
-                continue
-            if status.message != "started" and status.level in (DiagnosticStatus.OK, DiagnosticStatus.ERROR) and \
-                    not self.ended.done():
-                self.ok = status.level == DiagnosticStatus.OK
-                self.message = status.message
-                values = {kv.key: kv.value for kv in status.values}
-                self.steps = int(values.get("steps", -1))
-                self._wall = float(values.get("wall_s", "nan"))
-                self.ended.set_result(True)
+        status = run_end_status(msg)
+        if status is None or self.ended.done():
+            return
+        self.ok = status.level == DiagnosticStatus.OK
+        self.message = status.message
+        values = {kv.key: kv.value for kv in status.values}
+        self.steps = int(values.get("steps", -1))
+        self._wall = float(values.get("wall_s", "nan"))
+        self.ended.set_result(True)
 
     def wall_s(self) -> float:
         """Wall time of the lockstep loop, as the plant measured it [s]."""

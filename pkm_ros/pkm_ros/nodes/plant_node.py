@@ -44,7 +44,7 @@ class PlantNode(Node):
         self.period_ns = experiment.period_ns
         self.period_s = experiment.period_s
         self.n_steps = experiment.n_steps
-        self.clock_every = max(1, int(round(self.clock_period_s * 1e9 / self.period_ns)))
+        self.clock_every = max(1, round(self.clock_period_s * 1e9 / self.period_ns))
         self.k = 0
         self.started = False
         self.done = Future()

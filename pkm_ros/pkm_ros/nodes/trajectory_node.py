@@ -35,7 +35,7 @@ class TrajectoryNode(Node):
         self.trajectory = build_trajectory(experiment.trajectory, self.robot)
         self.trajectory.validate(experiment.period_s, experiment.duration_s)
         self.period_ns = experiment.period_ns
-        self.chunk_steps = max(1, int(round(chunk_s * 1e9 / self.period_ns)))
+        self.chunk_steps = max(1, round(chunk_s * 1e9 / self.period_ns))
         self.total_steps = experiment.n_steps + 1
         self.next_step = 0
         self.done = Future()

@@ -19,7 +19,7 @@ def test_unknown_names_list_the_known_ones() -> None:
 
 def test_missing_file_path_is_refused() -> None:
     """A YAML path that does not exist is refused naming the path."""
-    with pytest.raises(ConfigError, match="experiment file not found: /no/such.yaml"):
+    with pytest.raises(ConfigError, match=r"experiment file not found: /no/such\.yaml"):
         resolve("experiments", "/no/such.yaml")
 
 
@@ -34,7 +34,7 @@ def test_malformed_yaml_names_the_line(tmp_path: Path) -> None:
 def test_unsigned_exponents_are_numbers() -> None:
     """PyYAML reads 1.0e8 as a string; number() still accepts it."""
     assert number({"k": "1.0e8"}, "k", "here") == 1e8
-    with pytest.raises(ConfigError, match="here.k: expected a number"):
+    with pytest.raises(ConfigError, match=r"here\.k: expected a number"):
         number({"k": "fast"}, "k", "here")
 
 

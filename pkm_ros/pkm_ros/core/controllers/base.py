@@ -107,7 +107,8 @@ def per_joint(data: dict[str, Any], key: str, where: str, n: int, *,
     try:
         array = np.array([float(v) for v in values], dtype=float)
     except (TypeError, ValueError):
-        raise ConfigError(f"{where}.{key}: expected a number or a list of numbers, got {raw!r}") from None
+        raise ConfigError(
+            f"{where}.{key}: expected a number or a list of numbers, got {raw!r}") from None
     if isinstance(raw, bool) or any(isinstance(v, bool) for v in values):
         raise ConfigError(f"{where}.{key}: expected numbers, got {raw!r}")
     if array.size == 1:

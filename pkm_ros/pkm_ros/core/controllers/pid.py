@@ -75,7 +75,8 @@ class PidController(Controller[PidConfig]):
             lower = per_joint(data, "output_lower", where, n, minimum=None)
             upper = per_joint(data, "output_upper", where, n, minimum=None)
         if np.any(lower >= upper):
-            raise ConfigError(f"{where}: output limits inverted or empty (lower {lower}, upper {upper})")
+            raise ConfigError(
+                f"{where}: output limits inverted or empty (lower {lower}, upper {upper})")
         feedforward = data.get("feedforward", False)
         if not isinstance(feedforward, bool):
             raise ConfigError(f"{where}.feedforward: expected true or false, got {feedforward!r}")

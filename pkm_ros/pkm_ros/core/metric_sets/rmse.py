@@ -12,6 +12,7 @@ root like eq 12 when there are several).
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 from typing import Any
@@ -96,7 +97,7 @@ def compare_lines(names: list[str], metrics: dict[str, Any], experiments: list[A
         lines.append("".join(cells))
         previous = (ours, paper)
     order = [metrics[n]["rmse_t_cm"] for n in names]
-    ranked = all(a > b for a, b in zip(order, order[1:]))
+    ranked = all(a > b for a, b in itertools.pairwise(order))
     lines.append(f"RMSET strictly decreasing in the order given: {'yes' if ranked else 'NO'}")
     return lines
 

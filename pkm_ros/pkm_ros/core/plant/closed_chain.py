@@ -44,11 +44,10 @@ class IntegratorConfig:
         # Semi-implicit Euler on the corrector's second-order error dynamics is stable for
         # Kp*h^2 + 2*Kd*h < 4 at the substep h.
         h = self.max_substep_s
-        if self.baumgarte_kp * h * h + 2.0 * self.baumgarte_kd * h >= 4.0:
-            raise ConfigError(
-                "plant Baumgarte gains unstable at max_substep_s: need "
-                f"Kp*h^2 + 2*Kd*h < 4, got {self.baumgarte_kp * h * h + 2 * self.baumgarte_kd * h:.3g}"
-            )
+        margin = self.baumgarte_kp * h * h + 2.0 * self.baumgarte_kd * h
+        if margin >= 4.0:
+            raise ConfigError("plant Baumgarte gains unstable at max_substep_s: need "
+                              f"Kp*h^2 + 2*Kd*h < 4, got {margin:.3g}")
 
 
 class ClosedChain:

@@ -128,7 +128,7 @@ class Planar2Dof(Robot):
 
     def fk(self, q: np.ndarray, guess: np.ndarray | None = None) -> np.ndarray:
         """G = (x, y) [m] for actuator positions (d1, d3) [m] (closed form; guess unused)."""
-        s, h = self._half_span_and_height(q)
+        _s, h = self._half_span_and_height(q)
         return np.array([0.5 * (q[0] + q[1]), self.params.dy_m + h])
 
     def passive_angles(self, q: np.ndarray) -> tuple[float, float]:
@@ -166,7 +166,8 @@ class Planar2Dof(Robot):
         return s, float(np.sqrt(height_sq))
 
     # -- the paper's dynamic model (eq 3-14) ---------------------------------------------------
-    def _coupling_terms(self, q: np.ndarray) -> tuple[float, float, list[tuple[float, float, float, float]], float]:
+    def _coupling_terms(self, q: np.ndarray
+                        ) -> tuple[float, float, list[tuple[float, float, float, float]], float]:
         """s, h and, per moving point, (mass, x-row of J, y-row slope) of the model.
 
         With ds/dq = (-1/2, 1/2): the y-row of every point Jacobian is slope * (1, -1) and
@@ -312,7 +313,8 @@ class Planar2DofPlant(Plant):
             i = int(np.argmax((self._actuator_q < lower) | (self._actuator_q > upper)))
             raise EndStopError(
                 f"actuator {self.robot.actuator_names[i]} hit its end stop at "
-                f"{self._actuator_q[i] * 1e3:.4f} mm (stroke {lower[i] * 1e3:g}-{upper[i] * 1e3:g} mm)")
+                f"{self._actuator_q[i] * 1e3:.4f} mm "
+                f"(stroke {lower[i] * 1e3:g}-{upper[i] * 1e3:g} mm)")
 
     def _sync(self) -> None:
         self._actuator_q[0] = self.chain.q[0]

@@ -33,7 +33,7 @@ class ReferenceTrajectory(ABC):
     def validate(self, period_s: float, until_s: float) -> None:
         """Sample the whole run at the control rate; raise WorkspaceError before it starts."""
         robot = self.robot
-        for k in range(int(round(until_s / period_s)) + 1):
+        for k in range(round(until_s / period_s) + 1):
             t = k * period_s
             try:
                 reference = self.sample(t)

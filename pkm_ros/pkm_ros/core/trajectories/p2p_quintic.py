@@ -48,7 +48,8 @@ def from_config(data: dict[str, Any], robot: Robot, where: str) -> PointToPointQ
         raise ConfigError(f"{where}.waypoints: values must be finite")
     interpolation = data.get("interpolation", "joint")
     if interpolation not in ("joint", "task"):
-        raise ConfigError(f"{where}.interpolation: expected 'joint' or 'task', got {interpolation!r}")
+        raise ConfigError(
+            f"{where}.interpolation: expected 'joint' or 'task', got {interpolation!r}")
     return PointToPointQuintic(
         robot, waypoints,
         segment_duration_s=number(data, "segment_duration_s", where, positive=True),

@@ -26,7 +26,8 @@ def test_two_updates_match_a_hand_calculation() -> None:
     """Second update: F = M(q)(qdd_d + Kp e + Ki sum(e) Ts + Kd (qd_d - dq/Ts)) + C(q, dq/Ts)."""
     controller = build_controller("computed_torque", ROBOT, GAINS, TS)
     q0, q1 = np.array([0.0795, 0.1395]), np.array([0.07951, 0.13949])
-    q_d, q_dot_d, q_ddot_d = np.array([0.0796, 0.1394]), np.array([0.1, -0.05]), np.array([2.0, 1.0])
+    q_d, q_dot_d = np.array([0.0796, 0.1394]), np.array([0.1, -0.05])
+    q_ddot_d = np.array([2.0, 1.0])
     controller.update(0.0, Measurement(position=q0), reference(q_d, q_dot_d, q_ddot_d))
     u = controller.update(TS, Measurement(position=q1), reference(q_d, q_dot_d, q_ddot_d))
     kp, kd, ki = 100.0 ** 2, 2 * 0.8 * 100.0, 2.0e5
@@ -59,7 +60,7 @@ def test_gains_unstable_at_the_sample_rate_are_refused() -> None:
 
 
 def test_sampled_radius_matches_a_simulation_of_the_discrete_loop() -> None:
-    """The spectral radius predicts the decay rate of a simulated sampled PID + double integrator."""
+    """The spectral radius predicts the decay rate of a simulated sampled PID loop."""
     kp, ki, kd = 1.4e5, 4.0e6, 750.0
     q, q_dot, q_prev, integral = 1.0, 0.0, 1.0, 0.0
     history = []

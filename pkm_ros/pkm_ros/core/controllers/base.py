@@ -120,3 +120,32 @@ def per_joint(data: dict[str, Any], key: str, where: str, n: int, *,
     if minimum is not None and np.any(array < minimum):
         raise ConfigError(f"{where}.{key}: values must be >= {minimum:g}, got {raw!r}")
     return array
+
+
+def output_limits(data: dict[str, Any], where: str, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Command limits [N, N*m or V]: ``output_limit`` (symmetric), or ``output_lower`` and
+    ``output_upper``, or none (+-inf: only the drive saturates).
+
+    Raises:
+        ConfigError: A limit is malformed, or lower >= upper on some joint.
+    """
+    if "output_limit" in data:
+        limit = per_joint(data, "output_limit", where, n, minimum=None)
+        if np.any(limit <= 0.0):
+            raise ConfigError(f"{where}.output_limit: must be > 0, got {data['output_limit']!r}")
+        return -limit, limit
+    if "output_lower" in data or "output_upper" in data:
+        lower = per_joint(data, "output_lower", where, n, minimum=None)
+        upper = per_joint(data, "output_upper", where, n, minimum=None)
+        if np.any(lower >= upper):
+            raise ConfigError(
+                f"{where}.output_lower: limits inverted or empty (lower {lower}, upper {upper})")
+        return lower, upper
+    return np.full(n, -np.inf), np.full(n, np.inf)
+
+
+def limits_to_mapping(lower: np.ndarray, upper: np.ndarray) -> dict[str, Any]:
+    """Output limits as ROS-parameter-compatible values (empty when unlimited)."""
+    if np.all(np.isinf(lower)) and np.all(np.isinf(upper)):
+        return {}
+    return {"output_lower": lower.tolist(), "output_upper": upper.tolist()}

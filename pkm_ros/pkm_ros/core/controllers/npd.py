@@ -18,13 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from pkm_ros.core.controllers.base import Controller
-from pkm_ros.core.controllers.pd import (
-    ErrorRate,
-    gain,
-    limits_to_mapping,
-    output_limits,
-)
+from pkm_ros.core.controllers.base import Controller, limits_to_mapping, output_limits
+from pkm_ros.core.controllers.pd import ErrorRate, gain
 from pkm_ros.core.errors import GainError
 from pkm_ros.core.robots.base import Robot
 from pkm_ros.core.types import Measurement, Reference

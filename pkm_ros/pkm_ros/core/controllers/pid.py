@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from pkm_ros.core.controllers.base import Controller, per_joint
+from pkm_ros.core.controllers.base import Controller, limits_to_mapping, output_limits, per_joint
 from pkm_ros.core.errors import ConfigError, GainError
 from pkm_ros.core.robots.base import Robot
 from pkm_ros.core.types import Measurement, Reference
@@ -66,17 +66,7 @@ class PidController(Controller[PidConfig]):
     @classmethod
     def config_from_mapping(cls, data: dict[str, Any], where: str, robot: Robot) -> PidConfig:
         n = robot.n_actuators
-        if "output_limit" in data:
-            limit = per_joint(data, "output_limit", where, n)
-            lower, upper = -limit, limit
-        elif "output_lower" not in data and "output_upper" not in data:
-            lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
-        else:
-            lower = per_joint(data, "output_lower", where, n, minimum=None)
-            upper = per_joint(data, "output_upper", where, n, minimum=None)
-        if np.any(lower >= upper):
-            raise ConfigError(
-                f"{where}: output limits inverted or empty (lower {lower}, upper {upper})")
+        lower, upper = output_limits(data, where, n)
         feedforward = data.get("feedforward", False)
         if not isinstance(feedforward, bool):
             raise ConfigError(f"{where}.feedforward: expected true or false, got {feedforward!r}")
@@ -102,8 +92,7 @@ class PidController(Controller[PidConfig]):
             "ki": config.ki.tolist(),
             "kd": config.kd.tolist(),
             "k_awp": config.k_awp.tolist(),
-            "output_lower": config.output_lower.tolist(),
-            "output_upper": config.output_upper.tolist(),
+            **limits_to_mapping(config.output_lower, config.output_upper),
             "feedforward": config.feedforward,
         }
 

@@ -9,4 +9,10 @@ gains:
   # pkm-parameters.md 5.1): Y's MTP and m_load columns are identical, so the translating mass adapts at 200.
   adaptation_gain: [100.0, 100.0, 5.0e4, 0.5, 0.51, 100.0]
   output_limit: 127.0 # [N*m] seed 004 section 4: TMB0140 peak torque
+  # Projection of the estimates onto Phi >= 0 (masses, inertia, first moment are non-negative).
+  # Not in the paper (its eq 11 is unbounded): without it Ms drifts without bound (-0.34 at 6 s,
+  # -1.71 at 24 s: its regressor column absorbs the plant's forearm-inertia mismatch); with it
+  # every estimate settles (Ms ~0.11, MTP + m_load ~0.60) at the same RMSET (2.4e-5 vs 2.0e-5 cm
+  # over the 4th cycle of a 24 s run).
+  phi_lower: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
   # initial_phi: default the robot's nominal Phi (m_load = 0), "much closed values to the optimal numbers"

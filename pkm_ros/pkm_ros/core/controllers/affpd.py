@@ -10,7 +10,10 @@ pose and acceleration when present, so no FK of measured angles is needed), Phi 
 [MTP, MUTP, Ms, Ia, ma_ra, m_load]. Eq 11 is integrated by forward Euler at the sample period:
 the command at t_k uses Phi_hat_k, then
     Phi_hat_{k+1} = Phi_hat_k + Ts K Y_k^T tau_FB,k.
-K is diagonal. Phi_hat_0 defaults to the robot's nominal paper parameters (m_load = 0), "much
+K is diagonal. Optionally (``phi_lower`` / ``phi_upper``) each estimate is projected onto a
+box after the step, Phi_hat_{k+1} = clip(., lower, upper): the standard guard against
+parameter drift of gradient adaptation under unmodelled dynamics (the paper's law is the
+unbounded box, the default). Phi_hat_0 defaults to the robot's nominal paper parameters (m_load = 0), "much
 closed values to the optimal numbers" (seed 004 section 4.1). The estimates are exposed
 through internal_state() for plotting (seed Fig. 7). e_dot as in pd.py (ErrorRate).
 """
@@ -23,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from pkm_ros.core.controllers.apd import parameter_vector
-from pkm_ros.core.controllers.base import Controller
+from pkm_ros.core.controllers.base import Controller, per_joint
 from pkm_ros.core.controllers.pd import (
     ErrorRate,
     PdConfig,
@@ -45,11 +48,15 @@ class AffpdConfig:
         adaptation_gain: diag(K), one entry per parameter of Phi (units make K Y^T tau_FB
             the rate of each parameter).
         initial_phi: Phi_hat at reset [kg, kg, kg, kg*m^2, kg*m, kg].
+        phi_lower: Lower bound of each estimate (projection; -inf: none).
+        phi_upper: Upper bound of each estimate (projection; +inf: none).
     """
 
     pd: PdConfig
     adaptation_gain: np.ndarray
     initial_phi: np.ndarray
+    phi_lower: np.ndarray
+    phi_upper: np.ndarray
 
 
 class AffpdController(Controller[AffpdConfig]):
@@ -77,14 +84,29 @@ class AffpdController(Controller[AffpdConfig]):
     def config_from_mapping(cls, data: dict[str, Any], where: str, robot: Robot) -> AffpdConfig:
         initial = parameter_vector(data, "initial_phi", where, robot)
         adaptation = gain(data, "adaptation_gain", where, initial.size)
+        m = initial.size
+        lower = per_joint(data, "phi_lower", where, m, minimum=None, default=-np.inf) \
+            if "phi_lower" in data else np.full(m, -np.inf)
+        upper = per_joint(data, "phi_upper", where, m, minimum=None, default=np.inf) \
+            if "phi_upper" in data else np.full(m, np.inf)
+        if np.any(lower >= upper):
+            raise ConfigError(f"{where}.phi_lower: projection bounds inverted or empty")
+        if np.any(initial < lower) or np.any(initial > upper):
+            raise ConfigError(f"{where}.initial_phi: outside [phi_lower, phi_upper]")
         return AffpdConfig(pd=pd_config_from_mapping(data, where, robot.n_actuators),
-                           adaptation_gain=adaptation, initial_phi=initial)
+                           adaptation_gain=adaptation, initial_phi=initial, phi_lower=lower,
+                           phi_upper=upper)
 
     @staticmethod
     def config_to_mapping(config: AffpdConfig) -> dict[str, Any]:
-        return {**pd_config_to_mapping(config.pd),
-                "adaptation_gain": config.adaptation_gain.tolist(),
-                "initial_phi": config.initial_phi.tolist()}
+        mapping = {**pd_config_to_mapping(config.pd),
+                   "adaptation_gain": config.adaptation_gain.tolist(),
+                   "initial_phi": config.initial_phi.tolist()}
+        if np.any(np.isfinite(config.phi_lower)):
+            mapping["phi_lower"] = config.phi_lower.tolist()
+        if np.any(np.isfinite(config.phi_upper)):
+            mapping["phi_upper"] = config.phi_upper.tolist()
+        return mapping
 
     def reset(self) -> None:
         super().reset()
@@ -116,6 +138,7 @@ class AffpdController(Controller[AffpdConfig]):
         self._raw += self._feedback
         np.clip(self._raw, c.pd.output_lower, c.pd.output_upper, out=self._u)
         self._phi += (dt * c.adaptation_gain) * (Y.T @ self._feedback)
+        np.clip(self._phi, c.phi_lower, c.phi_upper, out=self._phi)
         return self._u
 
     def _desired_regressor(self, reference: Reference) -> np.ndarray:

@@ -130,3 +130,27 @@ def test_unknown_payload_is_learned_into_the_translating_mass() -> None:
              + record.controller_state[:, names.index("phi_hat_m_load")])
     assert abs(total[0] - 0.6) < 0.05
     assert abs(total[-2] - 1.6) < 0.1
+
+
+def test_projection_keeps_estimates_inside_their_bounds() -> None:
+    """With phi_lower = 0 an update that would push an estimate negative stops it at 0."""
+    robot = ROBOT
+    gains = {"kp": 8000.0, "kd": 100.0, "adaptation_gain": [1e9] * 6, "phi_lower": [0.0] * 6}
+    controller = build_controller("affpd", robot, gains, TS)
+    X = np.array([0.02, -0.01, -0.7, 0.2])
+    q = robot.ik(X)
+    reference = Reference(position=q, velocity=np.zeros(4), acceleration=np.full(4, 50.0),
+                          task_position=X, task_velocity=np.zeros(4),
+                          task_acceleration=np.array([3.0, -2.0, 1.0, 5.0]))
+    for k in range(3):
+        controller.update(k * 1e-4, Measurement(position=q + 0.01 * (-1) ** k), reference)
+    assert np.all(controller.estimate >= 0.0)
+    assert np.any(controller.estimate == 0.0)
+
+
+def test_inverted_projection_bounds_are_refused() -> None:
+    """phi_lower above phi_upper is a configuration error naming the field."""
+    with pytest.raises(ConfigError, match="phi_lower: projection bounds inverted"):
+        build_controller("affpd", ROBOT,
+                         {"kp": 1.0, "kd": 1.0, "adaptation_gain": 1.0, "phi_lower": 1.0,
+                          "phi_upper": 0.5}, 1e-4)

@@ -13,9 +13,10 @@ the command at t_k uses Phi_hat_k, then
 K is diagonal. Optionally (``phi_lower`` / ``phi_upper``) each estimate is projected onto a
 box after the step, Phi_hat_{k+1} = clip(., lower, upper): the standard guard against
 parameter drift of gradient adaptation under unmodelled dynamics (the paper's law is the
-unbounded box, the default). Phi_hat_0 defaults to the robot's nominal paper parameters (m_load = 0), "much
-closed values to the optimal numbers" (seed 004 section 4.1). The estimates are exposed
-through internal_state() for plotting (seed Fig. 7). e_dot as in pd.py (ErrorRate).
+unbounded box, the default). Phi_hat_0 defaults to the robot's nominal paper parameters
+(m_load = 0), "much closed values to the optimal numbers" (seed 004 section 4.1). The
+estimates are exposed through internal_state() for plotting (seed Fig. 7). e_dot as in pd.py
+(ErrorRate).
 """
 
 from __future__ import annotations

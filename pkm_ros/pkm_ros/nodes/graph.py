@@ -26,8 +26,6 @@ from pkm_interfaces_py import qos, topics
 from pkm_ros.core.experiment import Experiment
 from pkm_ros.nodes.common import run_end_status
 
-LAYOUTS = ("composed", "processes")
-
 _NODE_MODULES = {
     "plant": "pkm_ros.nodes.plant_node",
     "trajectory": "pkm_ros.nodes.trajectory_node",

@@ -30,10 +30,14 @@ class ReferenceTrajectory(ABC):
     def sample(self, t: float) -> Reference:
         """Reference at time t [s] (a new object)."""
 
-    def validate(self, period_s: float, until_s: float) -> None:
-        """Sample the whole run at the control rate; raise WorkspaceError before it starts."""
+    def validate(self, period_s: float, until_s: float, check_period_s: float = 1e-3) -> None:
+        """Sample the run at control instants every ``check_period_s`` (and its last instant);
+        raise WorkspaceError before it starts. References are smooth at the millisecond
+        scale, so checking every sample at 10 kHz would only cost seconds per run."""
         robot = self.robot
-        for k in range(round(until_s / period_s) + 1):
+        last = round(until_s / period_s)
+        stride = max(1, round(check_period_s / period_s))
+        for k in [*range(0, last, stride), last]:
             t = k * period_s
             try:
                 reference = self.sample(t)

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 
 import numpy as np
 
+from pkm_ros.core.errors import EndStopError
 from pkm_ros.core.types import Measurement, Truth
 
 
@@ -39,3 +41,15 @@ class Plant(ABC):
     @abstractmethod
     def truth(self) -> Truth:
         """Exact state for metrics only."""
+
+
+def check_end_stops(names: Sequence[str], position: np.ndarray, lower: np.ndarray | float,
+                    upper: np.ndarray | float, unit: str) -> None:
+    """Raise EndStopError naming the first joint outside [lower, upper] (SI ``unit``)."""
+    outside = (position < lower) | (position > upper)
+    if outside.any():
+        i = int(np.argmax(outside))
+        low = float(np.broadcast_to(lower, position.shape)[i])
+        high = float(np.broadcast_to(upper, position.shape)[i])
+        raise EndStopError(f"{names[i]} hit its end stop at {position[i]:.6g} {unit} "
+                           f"(range [{low:.6g}, {high:.6g}] {unit})")

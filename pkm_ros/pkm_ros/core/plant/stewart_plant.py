@@ -22,8 +22,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from pkm_ros.core.errors import EndStopError
-from pkm_ros.core.plant.base import Plant
+from pkm_ros.core.plant.base import Plant, check_end_stops
 from pkm_ros.core.plant.closed_chain import ClosedChain
 from pkm_ros.core.plant.dc_motor import DcMotorBallScrew
 from pkm_ros.core.plant.sensors import Encoder
@@ -174,6 +173,7 @@ class StewartPlant(Plant):
         self.encoders = Encoder(np.full(6, 2.0 * math.pi / p.encoder_counts_per_rev))
         self._measurement = Measurement(position=np.zeros(6), current=np.zeros(6))
         self._leg_q = np.zeros(6)
+        self._leg_names = tuple(f"leg {i}" for i in range(6))
         self._leg_v = np.zeros(6)
         self._motor_angle = np.zeros(6)
         self._k = robot.k_rad_per_m
@@ -196,14 +196,8 @@ class StewartPlant(Plant):
             force = self.motors.substep(u, self._leg_q, self._leg_v, h)
             self.chain.advance(force, h)
             self._sync()
-        if np.any(self._leg_q < self.robot.leg_lower_m) or \
-                np.any(self._leg_q > self.robot.leg_upper_m):
-            outside = (self._leg_q < self.robot.leg_lower_m) | \
-                (self._leg_q > self.robot.leg_upper_m)
-            i = int(np.argmax(outside))
-            raise EndStopError(
-                f"leg {i} hit its end stop at {self._leg_q[i]:.5f} m (stroke "
-                f"{self.robot.leg_lower_m:.5f}-{self.robot.leg_upper_m:.5f} m)")
+        check_end_stops(self._leg_names, self._leg_q, self.robot.leg_lower_m,
+                        self.robot.leg_upper_m, "m")
 
     def _sync(self) -> None:
         np.take(self.chain.q, self.structure.leg_q, out=self._leg_q)

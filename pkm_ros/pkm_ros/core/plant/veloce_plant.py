@@ -26,9 +26,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from pkm_ros.core.errors import EndStopError
 from pkm_ros.core.plant.actuators import ForceSource
-from pkm_ros.core.plant.base import Plant
+from pkm_ros.core.plant.base import Plant, check_end_stops
 from pkm_ros.core.plant.closed_chain import ClosedChain, IntegratorConfig
 from pkm_ros.core.plant.sensors import Encoder
 from pkm_ros.core.robots.veloce import UPPER_CHAINS
@@ -209,12 +208,7 @@ class VelocePlant(Plant):
         for _ in range(n):
             self.chain.advance(effort, h)
         self._sync()
-        q = self._q
-        if (q < self._lower).any() or (q > self._upper).any():
-            i = int(np.argmax((q < self._lower) | (q > self._upper)))
-            raise EndStopError(
-                f"actuator {self.robot.actuator_names[i]} hit its end stop at {q[i]:.6f} rad "
-                f"(range [{self._lower[i]:g}, {self._upper[i]:g}] rad)")
+        check_end_stops(self.robot.actuator_names, self._q, self._lower, self._upper, "rad")
 
     def _sync(self) -> None:
         self._q[:] = self.chain.q[self._arm_q]

@@ -27,9 +27,9 @@ import numpy as np
 import pinocchio as pin
 
 from pkm_ros.core.config import number, physical, section
-from pkm_ros.core.errors import ConfigError, EndStopError, WorkspaceError
+from pkm_ros.core.errors import ConfigError, WorkspaceError
 from pkm_ros.core.plant.actuators import ForceSource
-from pkm_ros.core.plant.base import Plant
+from pkm_ros.core.plant.base import Plant, check_end_stops
 from pkm_ros.core.plant.closed_chain import ClosedChain, IntegratorConfig
 from pkm_ros.core.plant.sensors import Encoder
 from pkm_ros.core.robots.base import Robot
@@ -308,13 +308,8 @@ class Planar2DofPlant(Plant):
         for _ in range(n):
             self.chain.advance(effort, h)
         self._sync()
-        lower, upper = self.robot.actuator_lower, self.robot.actuator_upper
-        if np.any(self._actuator_q < lower) or np.any(self._actuator_q > upper):
-            i = int(np.argmax((self._actuator_q < lower) | (self._actuator_q > upper)))
-            raise EndStopError(
-                f"actuator {self.robot.actuator_names[i]} hit its end stop at "
-                f"{self._actuator_q[i] * 1e3:.4f} mm "
-                f"(stroke {lower[i] * 1e3:g}-{upper[i] * 1e3:g} mm)")
+        check_end_stops(self.robot.actuator_names, self._actuator_q, self.robot.actuator_lower,
+                        self.robot.actuator_upper, "m")
 
     def _sync(self) -> None:
         self._actuator_q[0] = self.chain.q[0]

@@ -21,6 +21,7 @@ class DomainLease:
     def __init__(self) -> None:
         self.domain_id: int | None = None
         self._lock: IO[str] | None = None
+        self._saved: dict[str, str | None] = {}
 
     def acquire(self) -> dict[str, str]:
         """Pick the run's environment: the user's ROS_DOMAIN_ID if set, else a free one.
@@ -58,8 +59,16 @@ class DomainLease:
 
     def __enter__(self) -> dict[str, str]:
         env = self.acquire()
+        self._saved = {key: os.environ.get(key) for key in env}
         os.environ.update(env)
         return env
 
     def __exit__(self, *exc: object) -> None:
+        # Restore the environment: a later lease in this process must not mistake this
+        # run's domain for one the user chose (and skip the lock).
+        for key, value in self._saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
         self.release()

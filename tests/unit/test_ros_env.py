@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
 from pkm_ros.ros_env import DomainLease
@@ -28,3 +30,15 @@ def test_user_domain_is_respected(monkeypatch: pytest.MonkeyPatch) -> None:
     assert "ROS_DOMAIN_ID" not in lease.acquire()
     assert lease.domain_id == 42
     lease.release()
+
+
+def test_consecutive_leases_in_one_process_each_lock_their_domain(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """After a `with` lease ends, the environment is restored, so the next lease locks again."""
+    monkeypatch.delenv("ROS_DOMAIN_ID", raising=False)
+    with DomainLease() as env:
+        assert os.environ["ROS_DOMAIN_ID"] == env["ROS_DOMAIN_ID"]
+    assert "ROS_DOMAIN_ID" not in os.environ
+    second = DomainLease()
+    assert "ROS_DOMAIN_ID" in second.acquire()
+    second.release()

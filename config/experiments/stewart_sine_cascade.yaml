@@ -25,4 +25,5 @@ metrics:
   kind: amplitude
   skip_s: 5.0                   # [s] one period: evaluate the second period only
 paper:                          # seed 000 Table 3 is missing from the text: only the claim
+  source: "seed 000: Table 3 missing from the extracted text, no figures"
   claim: "WC (with compensator) error (eq 52) lower than NC on every DOF"

@@ -32,6 +32,7 @@ timing: lockstep
 metrics:
   kind: rmse                     # seed 004 eq 12-13 over the whole trajectory
 paper:                           # seed 004 Table 2 (numerical simulation, MATLAB/Simulink)
+  source: "seed 004 Table 2, simulation"
   rmse_t_cm: 1.0862e-5
   rmse_r_deg: 5.309e-5
   improvement_on_apd_pct: {rmse_t_cm: 48.32, rmse_r_deg: 68.6}

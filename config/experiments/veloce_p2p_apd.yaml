@@ -32,6 +32,7 @@ timing: lockstep
 metrics:
   kind: rmse                     # seed 004 eq 12-13 over the whole trajectory
 paper:                           # seed 004 Table 2 (numerical simulation, MATLAB/Simulink)
+  source: "seed 004 Table 2, simulation"
   rmse_t_cm: 2.1018e-5
   rmse_r_deg: 1.6907e-4
   improvement_on_npd_pct: {rmse_t_cm: 98.09, rmse_r_deg: 98.85}

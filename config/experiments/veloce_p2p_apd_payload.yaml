@@ -33,4 +33,5 @@ command_delay_steps: 0
 timing: lockstep
 metrics:
   kind: rmse                     # seed 004 eq 12-13 over the whole trajectory
-paper: {}                        # the seed has no payload experiment
+paper:                        # the seed has no payload experiment
+  source: "none: the seed has no payload experiment"

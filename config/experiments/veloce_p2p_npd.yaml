@@ -32,6 +32,7 @@ timing: lockstep
 metrics:
   kind: rmse                     # seed 004 eq 12-13 over the whole trajectory
 paper:                           # seed 004 Table 2 (numerical simulation, MATLAB/Simulink)
+  source: "seed 004 Table 2, simulation"
   rmse_t_cm: 0.0011
   rmse_r_deg: 0.0147
   improvement_on_pid_pct: {rmse_t_cm: 85.9, rmse_r_deg: 85.04}

@@ -32,5 +32,6 @@ timing: lockstep
 metrics:
   kind: rmse                     # seed 004 eq 12-13 over the whole trajectory
 paper:                           # seed 004 Table 2 (numerical simulation, MATLAB/Simulink)
+  source: "seed 004 Table 2, simulation"
   rmse_t_cm: 0.0094
   rmse_r_deg: 0.1309

@@ -32,6 +32,7 @@ timing: lockstep
 metrics:
   kind: rmse                     # seed 004 eq 12-13 over the whole trajectory
 paper:                           # seed 004 Table 2 (numerical simulation, MATLAB/Simulink)
+  source: "seed 004 Table 2, simulation"
   rmse_t_cm: 0.0078
   rmse_r_deg: 0.0983
   improvement_on_pd_pct: {rmse_t_cm: 17.02, rmse_r_deg: 24.90}

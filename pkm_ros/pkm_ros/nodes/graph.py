@@ -7,24 +7,21 @@ holds a DomainLease so the run's domain is private.
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.context import Context
-from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.task import Future
 
-from pkm_interfaces_py import qos, topics
 from pkm_ros.core.experiment import Experiment
-from pkm_ros.nodes.common import run_end_status
+from pkm_ros.nodes.plant_node import OUTCOME_TAG
 
 _NODE_MODULES = {
     "plant": "pkm_ros.nodes.plant_node",
@@ -58,7 +55,8 @@ def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mc
     common = {"experiment": str(experiment.source.resolve()), "rate_hz": experiment.rate_hz,
               "duration_s": experiment.duration_s}
     params: dict[str, dict[str, Any]] = {
-        "plant": {**common, "min_state_subscribers": 2 if bag else 1},
+        "plant": {**common, "min_state_subscribers": 2 if bag else 1,
+                  "min_diagnostics_subscribers": 3 if bag else 2},
         "trajectory": dict(common),
         "controller": {**common, "scheme": experiment.scheme},
     }
@@ -116,19 +114,12 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
                   compression: str = "none", timeout_s: float = 600.0) -> GraphResult:
     """One OS process per node (``python -m pkm_ros.nodes.<node>``), as containers run them.
 
-    This process only supervises: it reads the plant's status from /diagnostics.
+    The plant prints its outcome on stdout at exit; node output goes to ``<bag>/../*.log``.
     """
-    from rclpy.experimental import EventsExecutor
-
     params = node_parameters(experiment, bag, storage, compression)
     processes: dict[str, subprocess.Popen[bytes]] = {}
     log_dir = Path(bag).parent if bag is not None else None
-    context = Context()
-    rclpy.init(context=context, domain_id=int(os.environ.get("ROS_DOMAIN_ID", "0")))
-    supervisor = _Supervisor(context)
     try:
-        executor = EventsExecutor(context=context)
-        executor.add_node(supervisor)
         for name in ("recorder", "controller", "trajectory", "plant"):
             if name not in params:
                 continue
@@ -137,14 +128,14 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
                 command += ["-p", f"{key}:={_ros_arg(value)}"]
             processes[name] = subprocess.Popen(command, stdout=subprocess.PIPE,
                                                stderr=subprocess.STDOUT)
-        deadline = time.monotonic() + timeout_s
-        while not supervisor.ended.done() and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.1)
-            dead = [n for n, p in processes.items() if p.poll() not in (None, 0)]
-            if dead:
-                break
-        logs = {}
+        logs: dict[str, bytes] = {}
+        try:
+            logs["plant"] = processes["plant"].communicate(timeout=timeout_s)[0]
+        except subprocess.TimeoutExpired:
+            return GraphResult(False, f"timed out after {timeout_s:g} s", timeout_s, -1)
         for name, process in processes.items():
+            if name == "plant":
+                continue
             try:
                 logs[name] = process.communicate(timeout=60.0)[0]
             except subprocess.TimeoutExpired:
@@ -155,50 +146,28 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
                 (log_dir / f"{name}.log").write_bytes(text)
         failed = {n: logs[n].decode(errors="replace").strip().splitlines()
                   for n, p in processes.items() if p.returncode != 0}
+        outcome = _plant_outcome(logs["plant"].decode(errors="replace"))
         if failed:
             reason = "; ".join(f"{n}: {lines[-1] if lines else 'exited with an error'}"
                                for n, lines in failed.items())
-            return GraphResult(False, reason, supervisor.wall_s(), supervisor.steps)
-        if not supervisor.ended.done():
-            return GraphResult(False, f"timed out after {timeout_s:g} s", timeout_s, -1)
-        return GraphResult(supervisor.ok, supervisor.message, supervisor.wall_s(),
-                           supervisor.steps)
+            return GraphResult(False, reason, outcome.get("wall_s", float("nan")),
+                               outcome.get("steps", -1))
+        if not outcome:
+            return GraphResult(False, "the plant exited without a final status", float("nan"), -1)
+        return GraphResult(outcome["ok"], outcome["message"], outcome["wall_s"], outcome["steps"])
     finally:
         for process in processes.values():
             if process.poll() is None:
                 process.kill()
                 process.wait()
-        supervisor.destroy_node()
-        rclpy.try_shutdown(context=context)
 
 
-class _Supervisor(Node):
-    """Listens to the plant's final status: outcome, steps, loop wall time."""
-
-    def __init__(self, context: Context) -> None:
-        super().__init__("pkm_supervisor", context=context)
-        self.ended = Future()
-        self.ok = False
-        self.message = ""
-        self.steps = -1
-        self._wall = float("nan")
-        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.on_diagnostics,
-                                 qos.DIAGNOSTICS)
-
-    def on_diagnostics(self, msg: DiagnosticArray) -> None:
-        status = run_end_status(msg)
-        if status is None or self.ended.done():
-            return
-        self.ok = status.level == DiagnosticStatus.OK
-        self.message = status.message
-        values = {kv.key: kv.value for kv in status.values}
-        self.steps = int(values.get("steps", -1))
-        self._wall = float(values.get("wall_s", "nan"))
-        self.ended.set_result(True)
-
-    def wall_s(self) -> float:
-        """Wall time of the lockstep loop, as the plant measured it [s]."""
-        return self._wall
+def _plant_outcome(output: str) -> dict[str, Any]:
+    """The plant's outcome line (see PlantNode.finish_before_exit), or {}."""
+    for line in output.splitlines():
+        if line.startswith(OUTCOME_TAG):
+            return json.loads(line[len(OUTCOME_TAG):])
+    return {}
 
 
 def _ros_arg(value: Any) -> str:

@@ -9,6 +9,7 @@ command has not come), never for results.
 
 from __future__ import annotations
 
+import json
 import time
 
 from rclpy.duration import Duration
@@ -23,6 +24,8 @@ from pkm_ros.core.robots import load_robot
 from pkm_ros.core.trajectories import build_trajectory
 from pkm_ros.nodes.common import ERROR, OK, WARN, Diagnostics, declare_experiment, spin_node
 
+OUTCOME_TAG = "pkm-plant-outcome "
+
 
 class PlantNode(Node):
     """rclpy adapter around a core Plant."""
@@ -31,6 +34,10 @@ class PlantNode(Node):
         super().__init__("plant", **kwargs)
         experiment = declare_experiment(self)
         self.min_state_subscribers = self.declare_parameter("min_state_subscribers", 1).value
+        # Readers of /diagnostics that must see "done" to finish (controller, trajectory,
+        # recorder, a supervisor): waiting for them at start means none can miss the end.
+        self.min_diagnostics_subscribers = self.declare_parameter(
+            "min_diagnostics_subscribers", 0).value
         self.clock_period_s = self.declare_parameter("clock_period_s", 0.001).value
         self.resend_after_s = self.declare_parameter("resend_after_s", 0.5).value
         self.command_timeout_s = self.declare_parameter("command_timeout_s", 30.0).value
@@ -80,7 +87,9 @@ class PlantNode(Node):
             return
         now = time.monotonic()
         if not self.started:
-            if self.state_pub.get_subscription_count() >= self.min_state_subscribers:
+            if self.state_pub.get_subscription_count() >= self.min_state_subscribers and \
+                    self.diagnostics.publisher.get_subscription_count() >= \
+                    self.min_diagnostics_subscribers:
                 self.started = True
                 self._wall_start = time.perf_counter()
                 self.diagnostics.report(OK, "started", {"steps": str(self.n_steps)})
@@ -156,7 +165,12 @@ class PlantNode(Node):
             self.done.set_result(level)
 
     def finish_before_exit(self) -> None:
-        """Let every reader acknowledge the last samples before the process exits."""
+        """Print the outcome for a supervising process, then let every reader acknowledge
+        the last samples before the process exits."""
+        if self.outcome is not None:
+            level, message, wall = self.outcome
+            print(OUTCOME_TAG + json.dumps({"ok": level == OK, "message": message,
+                                            "steps": self.k, "wall_s": wall}), flush=True)
         for publisher in (self.state_pub, self.actuators_pub, self.pose_pub, self.twist_pub,
                           self.clock_pub, self.diagnostics.publisher):
             publisher.wait_for_all_acked(Duration(seconds=5.0))

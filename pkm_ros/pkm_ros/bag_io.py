@@ -9,11 +9,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from pkm_interfaces_py.task_pose import position_quaternion_to_task
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from pkm_interfaces_py import topics
+from pkm_interfaces_py.task_pose import position_quaternion_to_task
 from pkm_ros.core.errors import PkmError
 from pkm_ros.core.record import RunRecord
 

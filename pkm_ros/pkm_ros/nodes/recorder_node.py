@@ -57,7 +57,8 @@ class RecorderNode(Node):
         if storage not in plugins:
             raise ConfigError(f"recorder.storage: expected 'mcap' or 'sqlite3', got {storage!r}")
         if compression not in ("none", "zstd"):
-            raise ConfigError(f"recorder.compression: expected 'none' or 'zstd', got {compression!r}")
+            raise ConfigError(
+                f"recorder.compression: expected 'none' or 'zstd', got {compression!r}")
         self.path = Path(bag)
         if self.path.exists():
             raise ConfigError(f"recorder: bag path {self.path} already exists")

@@ -6,10 +6,12 @@ sample re-published for liveness (same stamp twice) counts once.
 
 from __future__ import annotations
 
+import struct
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
-from rosbags.rosbag2 import Reader
+from rosbags.rosbag2 import Reader, ReaderError
 from rosbags.typesys import Stores, get_typestore
 
 from pkm_interfaces_py import topics
@@ -24,26 +26,48 @@ class BagError(PkmError):
     """A path is not a readable pkm bag."""
 
 
+REINDEX_HINT = "python -m pkm_ros.bag_writer reindex"
+
+
 def open_reader(path: Path) -> Reader:
-    """Open a bag directory, turning rosbags' errors into one-line BagErrors."""
+    """Open a bag directory, turning rosbags' errors into one-line BagErrors.
+
+    A directory holding a storage file but no metadata.yaml is a bag whose recorder was
+    killed: the error says how to recover it.
+    """
     path = Path(path)
     if not path.exists():
         raise BagError(f"bag not found: {path}")
+    if not path.is_dir():
+        raise BagError(f"{path} is not a rosbag2 bag (a bag is a directory with metadata.yaml)")
     if not (path / "metadata.yaml").is_file():
+        if any(path.glob("*.mcap")) or any(path.glob("*.db3")):
+            raise BagError(f"bag {path} was not closed (its recorder was killed?): recover its "
+                           f"complete chunks with `{REINDEX_HINT} {path}`")
         raise BagError(f"{path} is not a rosbag2 bag (no metadata.yaml)")
     try:
         reader = Reader(path)
         reader.open()
     except Exception as error:  # rosbags raises several unrelated types for broken bags
-        raise BagError(f"cannot read bag {path}: {error}") from None
+        message = " ".join(str(error).split())
+        raise BagError(f"cannot read bag {path}: {message}") from None
     return reader
 
 
+def messages(reader: Reader, connections: list) -> Iterator[tuple[object, int, bytes]]:
+    """``reader.messages`` with damage found while reading turned into a one-line BagError."""
+    try:
+        yield from reader.messages(connections=connections)
+    except (ReaderError, EOFError, ValueError, struct.error) as error:
+        message = " ".join(str(error).split())
+        raise BagError(f"bag {reader.path} is damaged: {message}") from None
+
+
 def custom_data(path: Path) -> dict[str, str]:
-    """The bag's custom metadata (pkm stores the experiment path and robot there)."""
+    """The bag's custom metadata (pkm stores the experiment and robot there)."""
     reader = open_reader(path)
     try:
-        return dict(reader.custom_data)
+        return dict(reader.storage.metadata.custom or {})
     finally:
         reader.close()
 
@@ -62,7 +86,7 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
     reader = open_reader(path)
     try:
         connections = [c for c in reader.connections if c.topic in wanted]
-        for connection, _, raw in reader.messages(connections=connections):
+        for connection, _, raw in messages(reader, connections):
             msg = typestore.deserialize_cdr(raw, connection.msgtype)
             store = per_topic[connection.topic]
             if connection.topic == topics.DIAGNOSTICS:

@@ -1,7 +1,9 @@
 """``pkm bench``: steps per second and real-time factor of each layout, per robot and rate.
 
 Layouts: ``core`` (the pure-core loop, no ROS), ``composed`` (all nodes in one process on an
-EventsExecutor) and ``processes`` (one process per node). All runs of one invocation share
+EventsExecutor), ``composed_recording`` (the same plus the recorder writing every loop topic
+to an MCAP bag in a temporary directory: the cost of recording) and ``processes`` (one
+process per node). All runs of one invocation share
 the machine's state, so compare ratios within one run. Wall time of a ROS layout is the
 plant's own measurement from its first to its last step (discovery excluded). The core entry
 also reports the median per-step cost of the plant and the controller.
@@ -44,10 +46,17 @@ def _core(experiment: Experiment) -> dict[str, float]:
 
 
 def _graph(experiment: Experiment, layout: str) -> dict[str, float]:
+    import tempfile
+    from pathlib import Path
+
     from pkm_ros.nodes.graph import run_composed, run_processes
 
-    runner = run_composed if layout == "composed" else run_processes
-    result = runner(experiment)
+    if layout == "composed_recording":
+        with tempfile.TemporaryDirectory(prefix="pkm-bench-") as tmp:
+            result = run_composed(experiment, Path(tmp) / "bag")
+    else:
+        runner = run_composed if layout == "composed" else run_processes
+        result = runner(experiment)
     if not result.ok:
         return {"real_time_factor": float("nan"), "steps_per_s": float("nan"),
                 "error": result.message}  # type: ignore[dict-item]
@@ -56,7 +65,8 @@ def _graph(experiment: Experiment, layout: str) -> dict[str, float]:
 
 
 def run_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None,
-              layouts: tuple[str, ...] = ("core", "composed", "processes"),
+              layouts: tuple[str, ...] = ("core", "composed", "composed_recording",
+                                          "processes"),
               only: tuple[str, ...] = ()) -> dict[str, Any]:
     """Measure every entry of config/bench.yaml (or those named in ``only``); print a table;
     return ``{entry: {layout: {rate_hz: {"real_time_factor": ..., "steps_per_s": ...}}}}``
@@ -65,7 +75,7 @@ def run_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None
 
     plan = load_yaml(config_dir() / "bench.yaml")
     results: dict[str, Any] = {}
-    print(f"{'entry':<24}{'layout':<11}{'rate [Hz]':>10}{'steps/s':>11}{'RTF':>8}  notes")
+    print(f"{'entry':<24}{'layout':<19}{'rate [Hz]':>10}{'steps/s':>11}{'RTF':>8}  notes")
     with DomainLease():
         for robot, entry in plan.items():
             if only and robot not in only:
@@ -80,7 +90,11 @@ def run_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None
                     if "plant_step_us" in figures:
                         notes = (f"plant {figures['plant_step_us']:.0f} us/step, controller "
                                  f"{figures['controller_update_us']:.0f} us/update")
+                    composed = results[robot].get("composed", {}).get(str(int(rate)))
+                    if layout == "composed_recording" and composed and "error" not in figures:
+                        cost = 1.0 - figures["real_time_factor"] / composed["real_time_factor"]
+                        notes = f"recording costs {100 * cost:.0f} % of the composed RTF"
                     notes = notes or str(figures.get("error", ""))
-                    print(f"{robot:<24}{layout:<11}{rate:>10.0f}{figures['steps_per_s']:>11.0f}"
+                    print(f"{robot:<24}{layout:<19}{rate:>10.0f}{figures['steps_per_s']:>11.0f}"
                           f"{figures['real_time_factor']:>8.2f}  {notes}")
     return results

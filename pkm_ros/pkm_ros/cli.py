@@ -5,6 +5,9 @@
                        [--metrics-json PATH] [--plot PATH]
     pkm compare EXPERIMENT... [--layout composed|processes|core] [--json PATH] [--plot PATH]
     pkm bench [--json PATH] [--duration S] [--rates HZ...] [--only ENTRY...]
+    pkm replay BAG [--rate R | --as-fast-as-possible] [--topics TOPIC...]
+    pkm report BAG [--metrics-json PATH] [--plot PATH]
+    pkm regress BAG --controller SCHEME|external|NODE [--experiment EXPERIMENT]
 
 Errors in the input (unknown names, malformed YAML, unstable gains, unreachable targets)
 are reported as one line, before any node starts.
@@ -69,6 +72,43 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _replay(args: argparse.Namespace) -> int:
+    from pkm_ros.nodes.replay import main as replay_main
+
+    return replay_main(args)
+
+
+def _report(args: argparse.Namespace) -> int:
+    from pkm_ros.bag_tools import report
+
+    return report(Path(args.bag), Path(args.metrics_json) if args.metrics_json else None,
+                  Path(args.plot) if args.plot else None)
+
+
+def _regress(args: argparse.Namespace) -> int:
+    from pkm_ros.nodes.regress import main as regress_main
+
+    return regress_main(args)
+
+
+def _add_bag_commands(sub: argparse._SubParsersAction) -> None:
+    """``replay``, ``report`` and ``regress``: what a recorded bag is good for."""
+    from pkm_ros.bag_arguments import add_regress_arguments, add_replay_arguments
+
+    replay = sub.add_parser("replay", help="republish a bag's topics over ROS, paced by bag time")
+    add_replay_arguments(replay)
+    replay.set_defaults(handler=_replay)
+    report = sub.add_parser("report", help="metrics and figure of a recorded run, from its bag")
+    report.add_argument("bag", help="bag directory")
+    report.add_argument("--metrics-json", help="write the metrics as JSON here")
+    report.add_argument("--plot", help="write the paper-style figure (PNG) here")
+    report.set_defaults(handler=_report)
+    regress = sub.add_parser("regress", help="drive a controller with a bag's states and "
+                                             "compare its commands with the recorded ones")
+    add_regress_arguments(regress)
+    regress.set_defaults(handler=_regress)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``pkm`` argument parser."""
     parser = argparse.ArgumentParser(prog="pkm", description=__doc__.split("\n\n")[0])
@@ -100,6 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="control rates [Hz] (default: each entry's, config/bench.yaml)")
     bench.add_argument("--only", nargs="+", default=[], help="entries of config/bench.yaml")
     bench.set_defaults(handler=_bench)
+    _add_bag_commands(sub)
     return parser
 
 

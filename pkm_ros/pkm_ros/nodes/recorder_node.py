@@ -1,44 +1,48 @@
-"""Recorder node: writes every loop topic to a rosbag2 v9 bag (MCAP by default) with rosbags.
+"""Recorder node: streams every loop topic into a rosbag2 v9 bag (MCAP by default).
 
 Subscriptions are ``raw=True``: the CDR bytes off the wire go to the bag unchanged (no
-deserialize/serialize, and bytes rosbags and ROS both decode). Every loop message starts
-with a stamp (header or Clock), so a message's bag time is its sim-time stamp and a bag's
-time axis is identical across layouts. After the plant reports the end of the run the
+deserialize/serialize, and bytes rosbags and ROS both decode), through
+`pkm_ros.bag_writer` (one preallocated chunk buffer, nothing accumulated per message).
+Every loop message starts with a stamp (header or Clock), so a message's bag time is its
+sim-time stamp and a bag's time axis is identical across layouts.
+
+The bag stores custom data ``pkm/experiment`` (the experiment file), ``pkm/robot`` and
+``pkm/experiment_yaml`` (the experiment as run, gains inlined: a bag is self-contained).
+
+Crash safety: the open MCAP chunk is closed and handed to the OS when it reaches
+``chunk_size_bytes`` and at least every ``flush_period_s`` of wall time, so a SIGKILL costs at
+most that much; ``python -m pkm_ros.bag_writer reindex BAG`` recovers the rest. SIGINT closes
+the bag cleanly (summary and metadata.yaml). After the plant reports the end of the run the
 recorder waits until the topics have been quiet for ``quiet_s`` and closes the bag.
 """
 
 from __future__ import annotations
 
-import struct
+import importlib
 import time
 from pathlib import Path
 from typing import Any
 
 from rclpy.node import Node
 from rclpy.task import Future
-from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
-from rosbags.typesys import Stores, get_typestore
 
 from pkm_interfaces_py import qos, topics
+from pkm_ros.bag_tools import experiment_custom_data
+from pkm_ros.bag_writer import DEFAULT_CHUNK_SIZE, open_bag, stamp_of
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.robots import load_robot
 from pkm_ros.nodes.common import declare_experiment, finish_with_plant, spin_node
 
-_STAMP = struct.Struct("<iI")  # CDR little-endian after the 4-byte encapsulation header
-_MESSAGE_CLASSES = {
-    "rosgraph_msgs/msg/Clock": ("rosgraph_msgs.msg", "Clock"),
-    "sensor_msgs/msg/JointState": ("sensor_msgs.msg", "JointState"),
-    "trajectory_msgs/msg/JointTrajectory": ("trajectory_msgs.msg", "JointTrajectory"),
-    "geometry_msgs/msg/PoseStamped": ("geometry_msgs.msg", "PoseStamped"),
-    "geometry_msgs/msg/TwistStamped": ("geometry_msgs.msg", "TwistStamped"),
-    "diagnostic_msgs/msg/DiagnosticArray": ("diagnostic_msgs.msg", "DiagnosticArray"),
-}
+__all__ = ["RecorderNode", "main", "message_class", "stamp_of"]
 
 
-def stamp_of(raw: bytes) -> int:
-    """Sim-time stamp [ns] of a serialized loop message (its first field is a Time)."""
-    sec, nanosec = _STAMP.unpack_from(raw, 4)
-    return sec * 1_000_000_000 + nanosec
+def message_class(msgtype: str) -> type:
+    """The rclpy message class of a rosbag2 type string (``sensor_msgs/msg/JointState``)."""
+    package, _, name = msgtype.partition("/msg/")
+    try:
+        return getattr(importlib.import_module(f"{package}.msg"), name)
+    except (ImportError, AttributeError):
+        raise ConfigError(f"message type {msgtype} is not installed") from None
 
 
 class RecorderNode(Node):
@@ -51,10 +55,11 @@ class RecorderNode(Node):
         storage = self.declare_parameter("storage", "mcap").value
         compression = self.declare_parameter("compression", "none").value
         self.quiet_s = self.declare_parameter("quiet_s", 0.3).value
+        self.flush_period_s = self.declare_parameter("flush_period_s", 1.0).value
+        chunk_size = self.declare_parameter("chunk_size_bytes", DEFAULT_CHUNK_SIZE).value
         if not bag:
             raise ConfigError("recorder: parameter 'bag_path' is required")
-        plugins = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
-        if storage not in plugins:
+        if storage not in ("mcap", "sqlite3"):
             raise ConfigError(f"recorder.storage: expected 'mcap' or 'sqlite3', got {storage!r}")
         if compression not in ("none", "zstd"):
             raise ConfigError(
@@ -63,51 +68,49 @@ class RecorderNode(Node):
         if self.path.exists():
             raise ConfigError(f"recorder: bag path {self.path} already exists")
         robot = load_robot(experiment.robot)
-        self.writer = Writer(self.path, version=9, storage_plugin=plugins[storage])
-        if compression == "zstd":
-            mode = CompressionMode.STORAGE if storage == "mcap" else CompressionMode.MESSAGE
-            self.writer.set_compression(mode, CompressionFormat.ZSTD)
-        if experiment.source is not None:
-            self.writer.set_custom_data("pkm/experiment", str(experiment.source.resolve()))
-        self.writer.set_custom_data("pkm/robot", robot.name)
-        self.writer.open()
+        self.writer = open_bag(self.path, storage, compression,
+                               experiment_custom_data(experiment, robot.name), int(chunk_size))
         self.closed = False
-        self.messages = 0
-        self._last_message = time.monotonic()
-        typestore = get_typestore(Stores.ROS2_JAZZY)
         for topic, msgtype in topics.loop_topics(robot.command_kind).items():
             profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP
-            connection = self.writer.add_connection(
-                topic, msgtype, typestore=typestore,
-                offered_qos_profiles=[qos.offered_qos_for_bag(profile)])
-            module, name = _MESSAGE_CLASSES[msgtype]
-            cls = getattr(__import__(module, fromlist=[name]), name)
-            self.create_subscription(cls, topic, self._writer_for(connection), profile, raw=True)
+            topic_id = self.writer.add_topic(topic, msgtype, [qos.offered_qos_for_bag(profile)])
+            self.create_subscription(message_class(msgtype), topic,
+                                     self.writer.stamped_writer(topic_id),
+                                     profile, raw=True)
         self.run_ended = Future()
         finish_with_plant(self, self.run_ended)
         self.done = Future()
+        now = time.monotonic()
+        self._seen = 0
+        self._last_change = now
+        self._flushed_count = 0
+        self._last_flush = now
         self.create_timer(0.05, self.on_timer)
 
-    def _writer_for(self, connection: Any):
-        write = self.writer.write
-
-        def on_message(raw: bytes) -> None:
-            if self.closed:
-                return
-            write(connection, stamp_of(raw), raw)
-            self.messages += 1
-            self._last_message = time.monotonic()
-
-        return on_message
+    @property
+    def messages(self) -> int:
+        """Messages written so far."""
+        return self.writer.message_count
 
     def on_timer(self) -> None:
-        """Close the bag once the run has ended and the topics are quiet."""
-        if self.run_ended.done() and not self.closed and \
-                time.monotonic() - self._last_message > self.quiet_s:
+        """Flush the open chunk every ``flush_period_s``; close once the run is over and quiet."""
+        if self.closed:
+            return
+        now = time.monotonic()
+        count = self.writer.message_count
+        if count != self._seen:
+            self._seen = count
+            self._last_change = now
+        if self.flush_period_s > 0.0 and count != self._flushed_count and \
+                now - self._last_flush >= self.flush_period_s:
+            self.writer.flush()
+            self._flushed_count = count
+            self._last_flush = now
+        if self.run_ended.done() and now - self._last_change > self.quiet_s:
             self.close()
 
     def close(self) -> None:
-        """Close the bag (idempotent); metadata.yaml is written here."""
+        """Close the bag (idempotent); the summary and metadata.yaml are written here."""
         if not self.closed:
             self.closed = True
             self.writer.close()

@@ -1,0 +1,277 @@
+"""What a bag knows without ROS: its experiment, its topics, its report, command comparison.
+
+Pure Python (rosbags, no rclpy): ``pkm report`` runs entirely here; ``pkm replay`` and
+``pkm regress`` (pkm_ros.nodes) read bags through these helpers.
+
+The recorder stores the experiment as run (``pkm/experiment_yaml``: robot, scheme, gains
+inlined, trajectory, rate and duration after CLI overrides) beside its file path
+(``pkm/experiment``) and the robot name (``pkm/robot``). `bag_experiment` prefers the
+embedded text, so a bag stays usable after the config files change or move.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from pkm_interfaces_py import topics
+from pkm_ros.bag_io import BagError, custom_data, messages, open_reader
+from pkm_ros.core.experiment import Experiment, load_experiment
+
+EXPERIMENT_PATH = "pkm/experiment"
+EXPERIMENT_YAML = "pkm/experiment_yaml"
+ROBOT = "pkm/robot"
+NS = 1_000_000_000
+
+
+# -- the experiment inside a bag --------------------------------------------------------------
+def embedded_experiment_yaml(experiment: Experiment) -> str:
+    """The experiment as run, as a self-contained YAML document (gains inlined)."""
+    robot = experiment.robot
+    if robot.endswith((".yaml", ".yml")) or os.sep in robot:
+        robot = str(Path(robot).resolve())
+    data = {
+        "name": experiment.name,
+        "robot": robot,
+        "controller": {"scheme": experiment.scheme, "gains": dict(experiment.gains)},
+        "trajectory": dict(experiment.trajectory),
+        "rate_hz": float(experiment.rate_hz),
+        "duration_s": float(experiment.duration_s),
+        "command_delay_steps": int(experiment.command_delay_steps),
+        "timing": experiment.timing,
+        "metrics": dict(experiment.metrics),
+        "paper": dict(experiment.paper),
+    }
+    source = f" from {experiment.source.resolve()}" if experiment.source is not None else ""
+    return (f"# Embedded by the pkm recorder{source}, as run (overrides applied, gains "
+            f"inlined).\n" + yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+
+
+def experiment_custom_data(experiment: Experiment, robot_name: str) -> dict[str, str]:
+    """The rosbag2 custom data the recorder stores."""
+    path = str(experiment.source.resolve()) if experiment.source is not None else ""
+    return {EXPERIMENT_PATH: path, ROBOT: robot_name,
+            EXPERIMENT_YAML: embedded_experiment_yaml(experiment)}
+
+
+def bag_experiment(bag: Path, workdir: Path) -> tuple[Experiment, Path]:
+    """The experiment a bag was recorded from, and a YAML file of it (for node parameters).
+
+    The embedded YAML is preferred; else the recorded file path, with rate and duration
+    taken from the plant's end-of-run status in the bag.
+
+    Args:
+        bag: Bag directory.
+        workdir: Where to write the experiment YAML.
+
+    Raises:
+        BagError: The bag names no experiment, or only a file that no longer exists.
+    """
+    data = custom_data(bag)
+    text = data.get(EXPERIMENT_YAML)
+    if text:
+        try:
+            name = yaml.safe_load(text).get("name", "experiment")
+        except (yaml.YAMLError, AttributeError):
+            raise BagError(f"bag {bag}: custom_data {EXPERIMENT_YAML} is not valid YAML") \
+                from None
+        path = Path(workdir) / f"{name}.yaml"
+        path.write_text(text, encoding="utf-8")
+        return load_experiment(path), path
+    source = data.get(EXPERIMENT_PATH)
+    if not source:
+        raise BagError(f"bag {bag} names no experiment (custom_data {EXPERIMENT_PATH} is "
+                       "missing): was it recorded by pkm?")
+    if not Path(source).is_file():
+        raise BagError(f"bag {bag}: its experiment file {source} no longer exists (and the "
+                       "bag embeds no copy)")
+    experiment = load_experiment(source)
+    status = final_status(bag)
+    steps, final = int(status.get("steps", "0")), int(status.get("final_stamp_ns", "0"))
+    if steps > 0 and final > 0:
+        experiment = experiment.with_overrides(rate_hz=steps * 1e9 / final, duration_s=final / NS)
+    return experiment, Path(source)
+
+
+def final_status(bag: Path) -> dict[str, str]:
+    """The plant's end-of-run status in the bag ({} if the run never ended)."""
+    from rosbags.typesys import Stores, get_typestore
+
+    from pkm_ros.bag_io import plant_final_status
+
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    status: dict[str, str] = {}
+    reader = open_reader(bag)
+    try:
+        connections = [c for c in reader.connections if c.topic == topics.DIAGNOSTICS]
+        for connection, _, raw in messages(reader, connections):
+            status.update(plant_final_status(typestore.deserialize_cdr(raw, connection.msgtype)))
+    finally:
+        reader.close()
+    return status
+
+
+# -- topics and streams -----------------------------------------------------------------------
+@dataclass(frozen=True)
+class BagTopic:
+    """A topic of a bag.
+
+    Attributes:
+        name: Topic name.
+        msgtype: rosbag2 type string.
+        count: Messages recorded.
+        qos: Offered QoS profiles (rosbags Qos records).
+    """
+
+    name: str
+    msgtype: str
+    count: int
+    qos: tuple[Any, ...]
+
+
+def bag_topics(bag: Path) -> list[BagTopic]:
+    """The topics of a bag, in its metadata order."""
+    reader = open_reader(bag)
+    try:
+        return [BagTopic(c.topic, c.msgtype, c.msgcount,
+                         tuple(getattr(c.ext, "offered_qos_profiles", ()) or ()))
+                for c in reader.connections]
+    finally:
+        reader.close()
+
+
+def select_topics(bag: Path, wanted: list[str] | None) -> list[BagTopic]:
+    """The bag's topics named in ``wanted`` (all if None); an unknown name is a BagError."""
+    available = bag_topics(bag)
+    if not wanted:
+        return available
+    names = {t.name for t in available}
+    unknown = [name for name in wanted if name not in names]
+    if unknown:
+        raise BagError(f"topic {', '.join(unknown)} is not in bag {bag} (its topics: "
+                       f"{', '.join(sorted(names))})")
+    return [t for t in available if t.name in wanted]
+
+
+def iter_raw(bag: Path, names: set[str]) -> Iterator[tuple[str, int, bytes]]:
+    """(topic, bag time [ns], raw CDR bytes) of the named topics, in bag-time order."""
+    reader = open_reader(bag)
+    try:
+        connections = [c for c in reader.connections if c.topic in names]
+        for connection, t_ns, raw in messages(reader, connections):
+            yield connection.topic, t_ns, raw
+    finally:
+        reader.close()
+
+
+# -- pkm report ------------------------------------------------------------------------------
+def report(bag: Path, metrics_json: Path | None = None, plot: Path | None = None) -> int:
+    """Metrics table (and optionally JSON and the figure) of a recorded run, from the bag alone.
+
+    Returns:
+        0, or 1 when the recorded run had stopped on an error (metrics of the partial run
+        are still printed when they can be computed).
+    """
+    import tempfile
+
+    from pkm_ros.bag_io import read_record
+    from pkm_ros.core.metrics import experiment_metrics, experiment_plot
+    from pkm_ros.core.robots import load_robot
+    from pkm_ros.core.trajectories import build_trajectory
+    from pkm_ros.report import metrics_table
+
+    with tempfile.TemporaryDirectory(prefix="pkm-report-") as workdir:
+        experiment, _ = bag_experiment(Path(bag), Path(workdir))
+    robot = load_robot(experiment.robot)
+    trajectory = build_trajectory(experiment.trajectory, robot)
+    record = read_record(Path(bag), robot.task_names, robot.command_kind)
+    print(f"{experiment.name}: {robot.name}, {experiment.scheme}, {experiment.rate_hz:g} Hz, "
+          f"{len(record.t_s) - 1} steps recorded (bag: {bag})")
+    failed = record.status.get("level") != "OK"
+    if failed:
+        print(f"pkm: the recorded run stopped: {record.status.get('message', 'no end status')}")
+    metrics = experiment_metrics(experiment, trajectory, record)
+    source = experiment.paper.get("source", "the paper")
+    print(metrics_table(f"{experiment.name} (paper figures: {source})", metrics,
+                        experiment.paper))
+    if metrics_json is not None:
+        Path(metrics_json).write_text(json.dumps(metrics, indent=2) + "\n")
+    if plot is not None:
+        experiment_plot(experiment, trajectory, record, Path(plot))
+        print(f"plot: {plot}")
+    return 1 if failed else 0
+
+
+# -- command comparison (pkm regress) ----------------------------------------------------------
+class CommandComparison:
+    """Compares a controller's commands with recorded ones, stamp by stamp.
+
+    Equal means bitwise equal effort arrays (same length, same float64 bit patterns). The
+    raw CDR bytes are compared first (the common, identical case costs one bytes compare).
+    """
+
+    def __init__(self) -> None:
+        from rosbags.typesys import Stores, get_typestore
+
+        self._typestore = get_typestore(Stores.ROS2_JAZZY)
+        self.compared = 0
+        self.identical = 0
+        self.first_divergence_ns: int | None = None
+        self.max_difference = 0.0
+        self.max_difference_ns: int | None = None
+        self.max_difference_joint = ""
+
+    def effort(self, raw: bytes) -> tuple[np.ndarray, list[str]]:
+        """Effort array and joint names of a serialized JointState."""
+        msg = self._typestore.deserialize_cdr(raw, "sensor_msgs/msg/JointState")
+        return np.asarray(msg.effort, dtype=float), list(msg.name)
+
+    def compare(self, t_ns: int, produced: bytes, recorded: bytes) -> bool:
+        """Compare one pair; return whether it is identical."""
+        self.compared += 1
+        if produced == recorded:
+            self.identical += 1
+            return True
+        (new, names), (old, _) = self.effort(produced), self.effort(recorded)
+        if new.shape == old.shape and np.array_equal(new.view(np.uint64), old.view(np.uint64)):
+            self.identical += 1
+            return True
+        if self.first_divergence_ns is None:
+            self.first_divergence_ns = t_ns
+        if new.shape == old.shape:
+            difference = np.abs(new - old)
+            difference[np.isnan(difference)] = np.inf
+            joint = int(np.argmax(difference))
+            if difference[joint] > self.max_difference or self.max_difference_ns is None:
+                self.max_difference = float(difference[joint])
+                self.max_difference_ns = t_ns
+                self.max_difference_joint = names[joint] if joint < len(names) else str(joint)
+        else:
+            self.max_difference, self.max_difference_ns = float("inf"), t_ns
+            self.max_difference_joint = f"{len(new)} efforts instead of {len(old)}"
+        return False
+
+    @property
+    def ok(self) -> bool:
+        """Every compared command was identical (and there was at least one)."""
+        return self.compared > 0 and self.identical == self.compared
+
+    def summary(self, unit: str = "") -> str:
+        """One line: ``identical: N commands`` or where and how much they diverge."""
+        if self.ok:
+            return f"identical: {self.compared} commands"
+        if self.compared == 0:
+            return "no commands compared"
+        first = (self.first_divergence_ns or 0) / NS
+        where = (self.max_difference_ns or 0) / NS
+        return (f"differs: {self.compared - self.identical} of {self.compared} commands; first "
+                f"diverging stamp t = {first:.6f} s; largest difference "
+                f"{self.max_difference:.6g}{unit} ({self.max_difference_joint}) at "
+                f"t = {where:.6f} s")

@@ -1,0 +1,396 @@
+"""``pkm regress``: drive a controller open-loop with a bag's recorded loop, in lockstep.
+
+The regress node takes the plant's place: it publishes the recorded encoder state stamped
+t_k (raw bytes, exactly as recorded), waits for the controller's command stamped t_k,
+compares it with the recorded one, and only then publishes t_k+1. Before each state it
+publishes every recorded reference chunk, /clock sample and command stamped up to t_k, so the
+controller sees what it saw in the run. The lockstep is event-driven: the command callback
+publishes the next state (no polling loop); a 10 ms watchdog re-publishes an unanswered
+state (liveness, as the plant does) and enforces the timeout.
+
+Controllers:
+    a scheme name: our ControllerNode for it runs in this process, on a private ROS domain,
+        with the bag's experiment (or ``--experiment``: its gains, the bag's rate);
+    ``external`` or a node name: a controller already running in the caller's ROS graph
+        (ROS_DOMAIN_ID); a node name is first looked for in the graph.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.context import Context
+from rclpy.duration import Duration
+from rclpy.node import Node
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
+
+from pkm_interfaces_py import convert, qos, topics
+from pkm_ros.bag_io import custom_data
+from pkm_ros.bag_tools import ROBOT, CommandComparison, bag_experiment, iter_raw
+from pkm_ros.bag_writer import stamp_of
+from pkm_ros.core.errors import ConfigError, PkmError
+from pkm_ros.core.experiment import Experiment, load_experiment
+from pkm_ros.core.robots import load_robot
+
+EXTERNAL = "external"
+_UNITS = {"force": " N", "torque": " N*m", "voltage": " V"}
+
+
+class RegressError(PkmError):
+    """The regression cannot run: wrong robot, no controller, a controller error."""
+
+
+@dataclass
+class RegressResult:
+    """Outcome of a regression.
+
+    Attributes:
+        comparison: The command comparison (counts, first divergence, largest difference).
+        states: Encoder states published.
+        unanswered: Recorded commands the controller never produced a counterpart for.
+        wall_s: Wall time of the lockstep loop [s].
+    """
+
+    comparison: CommandComparison
+    states: int
+    unanswered: int
+    wall_s: float
+
+
+class RegressNode(Node):
+    """Plays the plant from a bag and compares the controller's commands with the bag's."""
+
+    def __init__(self, stream: Iterator[tuple[str, int, bytes]], command_kind: str,
+                 final_stamp_ns: int, actuator_names: tuple[str, ...], timeout_s: float,
+                 **kwargs: Any) -> None:
+        super().__init__("pkm_regress", **kwargs)
+        self._stream = stream
+        self._command_topic = topics.command_topic(command_kind)
+        self._final_ns = final_stamp_ns
+        self._names = list(actuator_names)
+        self._timeout_s = timeout_s
+        self.comparison = CommandComparison()
+        self.done = Future()
+        self.error: str | None = None
+        self.states = 0
+        self.started = False
+        self._peeked: tuple[str, int, bytes] | None = None
+        self._waiting_ns: int | None = None
+        self._last_state_ns = -1
+        self._state_raw = b""
+        self._produced: dict[int, bytes] = {}
+        self._expected: dict[int, bytes] = {}
+        self._checked_names = False
+        self._last_progress = time.monotonic()
+        self._resends = 0
+        self._wall_start = 0.0
+        self.wall_s = 0.0
+        self.state_pub = self.create_publisher(JointState, topics.ENCODER_STATE, qos.LOOP)
+        self._publish = {
+            topics.ENCODER_STATE: self.state_pub.publish,
+            topics.REFERENCE_JOINT: self.create_publisher(
+                JointTrajectory, topics.REFERENCE_JOINT, qos.LOOP).publish,
+            topics.REFERENCE_TASK: self.create_publisher(
+                JointTrajectory, topics.REFERENCE_TASK, qos.LOOP).publish,
+            topics.CLOCK: self.create_publisher(Clock, topics.CLOCK, qos.LOOP).publish,
+        }
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS,
+                                                     qos.DIAGNOSTICS)
+        for kind in ("force", "torque", "voltage"):
+            topic = topics.command_topic(kind)
+            self.create_subscription(JointState, topic, self._on_command_for(topic),
+                                     qos.COMMAND_READER, raw=True)
+        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.on_diagnostics,
+                                 qos.DIAGNOSTICS)
+        self.create_timer(0.01, self.on_watchdog)
+
+    @property
+    def topics_read(self) -> set[str]:
+        """The bag topics the node consumes."""
+        return {topics.ENCODER_STATE, topics.REFERENCE_JOINT, topics.REFERENCE_TASK,
+                topics.CLOCK, self._command_topic}
+
+    # -- lockstep -------------------------------------------------------------------------------
+    def _advance(self) -> None:
+        """Publish up to the next state the controller must answer, and everything stamped
+        at the same time; complete ``done`` when the bag is exhausted."""
+        waiting: int | None = None
+        while True:
+            try:
+                item = self._peeked if self._peeked is not None else next(self._stream, None)
+            except PkmError as error:  # a damaged bag: end the run with its one-line message
+                self._fail(str(error))
+                return
+            self._peeked = None
+            if item is None:
+                break
+            topic, t_ns, raw = item
+            if waiting is not None and t_ns > waiting:
+                self._peeked = item
+                break
+            if topic == self._command_topic:
+                if t_ns not in self._expected:
+                    self._expected[t_ns] = raw
+                    self._match(t_ns)
+            elif topic == topics.ENCODER_STATE:
+                if t_ns <= self._last_state_ns:
+                    continue  # a state the plant re-published for liveness
+                self._last_state_ns = t_ns
+                self._publish[topic](raw)
+                self.states += 1
+                if t_ns < self._final_ns and waiting is None:
+                    waiting = t_ns
+                    self._state_raw = raw
+            else:
+                self._publish[topic](raw)
+        self._waiting_ns = waiting
+        self._last_progress = time.monotonic()
+        self._resends = 0
+        if waiting is None:
+            self._finish()
+
+    def _match(self, t_ns: int) -> None:
+        produced = self._produced.get(t_ns)
+        expected = self._expected.get(t_ns)
+        if produced is not None and expected is not None:
+            del self._produced[t_ns], self._expected[t_ns]
+            self.comparison.compare(t_ns, produced, expected)
+
+    def _on_command_for(self, topic: str):
+        def on_command(raw: bytes) -> None:
+            if self.done.done():
+                return
+            if topic != self._command_topic:
+                self._fail(f"the controller commands on {topic}; the bag's robot is driven on "
+                           f"{self._command_topic}: a controller for another robot?")
+                return
+            t_ns = stamp_of(raw)
+            if t_ns != self._waiting_ns or t_ns in self._produced:
+                return  # an answer to a re-published state
+            if not self._checked_names:
+                self._checked_names = True
+                names = self.comparison.effort(raw)[1]
+                if names and names != self._names:
+                    self._fail(f"the controller commands joints {names}; the bag's robot has "
+                               f"{self._names}: a controller for another robot?")
+                    return
+            self._produced[t_ns] = raw
+            self._match(t_ns)
+            self._advance()
+
+        return on_command
+
+    def on_diagnostics(self, msg: DiagnosticArray) -> None:
+        """A controller that reports an error ends the regression with its message."""
+        for status in msg.status:
+            if status.level == DiagnosticStatus.ERROR and status.name != "plant" and \
+                    not self.done.done():
+                self._fail(f"{status.name}: {status.message}")
+
+    def on_watchdog(self) -> None:
+        """Start once a controller listens; re-publish an unanswered state; time out."""
+        if self.done.done():
+            return
+        now = time.monotonic()
+        if not self.started:
+            if self.state_pub.get_subscription_count() >= 1:
+                self.started = True
+                self._wall_start = time.perf_counter()
+                self._advance()
+            elif now - self._last_progress > self._timeout_s:
+                self._fail(f"no controller subscribed to {topics.ENCODER_STATE} within "
+                           f"{self._timeout_s:g} s (ROS_DOMAIN_ID="
+                           f"{os.environ.get('ROS_DOMAIN_ID', '0')})")
+            return
+        idle = now - self._last_progress
+        if idle > self._timeout_s:
+            t = (self._waiting_ns or 0) * 1e-9
+            self._fail(f"no command for the state at t = {t:.6f} s within {self._timeout_s:g} s")
+        elif idle > 0.5 * (self._resends + 1):
+            self._resends += 1
+            self.state_pub.publish(self._state_raw)
+
+    def _fail(self, message: str) -> None:
+        if not self.done.done():
+            self.error = message
+            self.wall_s = time.perf_counter() - self._wall_start
+            self.done.set_result(False)
+
+    def _finish(self) -> None:
+        """Tell the controller the run is over (as the plant would) and complete ``done``."""
+        self.wall_s = time.perf_counter() - self._wall_start
+        self.diagnostics_pub.publish(convert.diagnostic(
+            "plant", DiagnosticStatus.OK, "done",
+            {"steps": str(self.states), "final_stamp_ns": str(self._last_state_ns)},
+            max(self._last_state_ns, 0)))
+        if not self.done.done():
+            self.done.set_result(True)
+
+    @property
+    def unanswered(self) -> int:
+        """Recorded commands left without a produced counterpart."""
+        return len(self._expected)
+
+    def finish_before_exit(self) -> None:
+        """Let external readers acknowledge the last samples."""
+        for publisher in (self.state_pub, self.diagnostics_pub):
+            publisher.wait_for_all_acked(Duration(seconds=2.0))
+
+
+def _controller_kind(name: str) -> str:
+    """``scheme``, ``external`` or ``node`` for a ``--controller`` value."""
+    from pkm_ros.core.controllers import load_scheme
+
+    if name == EXTERNAL:
+        return EXTERNAL
+    try:
+        load_scheme(name)
+    except ConfigError:
+        return "node"
+    return "scheme"
+
+
+def _known_schemes() -> list[str]:
+    import pkgutil
+
+    import pkm_ros.core.controllers as package
+    from pkm_ros.core.controllers import load_scheme
+
+    names = []
+    for module in pkgutil.iter_modules(package.__path__):
+        try:
+            load_scheme(module.name)
+        except (ConfigError, ImportError):
+            continue
+        names.append(module.name)
+    return sorted(names)
+
+
+def regress(bag: Path, controller: str, experiment_name: str | None = None,
+            timeout_s: float = 10.0) -> RegressResult:
+    """Drive ``controller`` with the bag's states and references; compare its commands.
+
+    Raises:
+        BagError: Bad bag.
+        RegressError: Robot mismatch, no controller, a controller error or timeout.
+    """
+    bag = Path(bag)
+    recorded_robot = custom_data(bag).get(ROBOT, "")
+    with tempfile.TemporaryDirectory(prefix="pkm-regress-") as workdir:
+        experiment, experiment_path = bag_experiment(bag, Path(workdir))
+        robot = load_robot(experiment.robot)
+        if recorded_robot and robot.name != recorded_robot:
+            raise RegressError(f"bag {bag} was recorded on robot '{recorded_robot}' but its "
+                               f"experiment names robot '{robot.name}'")
+        if experiment_name is not None:
+            chosen = load_experiment(experiment_name)
+            chosen_robot = load_robot(chosen.robot).name
+            if chosen_robot != robot.name:
+                raise RegressError(f"bag {bag} was recorded on robot '{robot.name}'; "
+                                   f"experiment {chosen.name} is for robot '{chosen_robot}'")
+            assert chosen.source is not None
+            experiment_path = chosen.source
+        kind = _controller_kind(controller)
+        if kind != "scheme":
+            return _run(bag, experiment, robot, timeout_s,
+                        node_name=None if kind == EXTERNAL else controller)
+        gains_from = chosen if experiment_name is not None else experiment
+        if gains_from.scheme != controller:
+            raise RegressError(
+                f"experiment {gains_from.name} is for scheme '{gains_from.scheme}', not "
+                f"'{controller}': name an experiment with {controller} gains (--experiment)")
+        from pkm_ros.ros_env import DomainLease
+
+        # The controller loads the experiment file (its gains), at the bag's rate and duration.
+        parameters = {"experiment": str(experiment_path), "rate_hz": experiment.rate_hz,
+                      "duration_s": experiment.duration_s, "scheme": controller}
+        with DomainLease():
+            return _run(bag, experiment, robot, timeout_s, scheme=controller,
+                        parameters=parameters)
+
+
+def _run(bag: Path, experiment: Experiment, robot: Any, timeout_s: float,
+         scheme: str | None = None, parameters: dict[str, Any] | None = None,
+         node_name: str | None = None) -> RegressResult:
+    from rclpy.experimental import EventsExecutor
+    from rclpy.parameter import Parameter
+
+    context = Context()
+    rclpy.init(context=context, domain_id=int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    nodes: list[Node] = []
+    try:
+        command = topics.command_topic(robot.command_kind)
+        wanted = {topics.ENCODER_STATE, topics.REFERENCE_JOINT, topics.REFERENCE_TASK,
+                  topics.CLOCK, command}
+        node = RegressNode(iter_raw(bag, wanted), robot.command_kind,
+                           experiment.n_steps * experiment.period_ns, robot.actuator_names,
+                           timeout_s, context=context)
+        nodes.append(node)
+        executor = EventsExecutor(context=context)
+        executor.add_node(node)
+        if scheme is not None:
+            from pkm_ros.nodes.controller_node import ControllerNode
+
+            controller = ControllerNode(scheme, context=context, parameter_overrides=[
+                Parameter(k, value=v) for k, v in (parameters or {}).items()])
+            nodes.append(controller)
+            executor.add_node(controller)
+        elif node_name is not None:
+            _wait_for_node(node, executor, node_name, timeout_s)
+        while not node.done.done():
+            executor.spin_until_future_complete(node.done, timeout_sec=1.0)
+        if node.error is not None:
+            raise RegressError(node.error)
+        if scheme is None:
+            node.finish_before_exit()
+        return RegressResult(node.comparison, node.states, node.unanswered, node.wall_s)
+    finally:
+        for each in nodes:
+            each.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def _wait_for_node(node: Node, executor: Any, name: str, timeout_s: float) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if name in {n for n, _ in node.get_node_names_and_namespaces()}:
+            return
+        executor.spin_once(timeout_sec=0.1)
+    raise RegressError(f"no control scheme or running node named '{name}' (schemes: "
+                       f"{', '.join(_known_schemes())}; no such node in the ROS graph on "
+                       f"ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')} after "
+                       f"{timeout_s:g} s)")
+
+
+def main(args: argparse.Namespace) -> int:
+    """``pkm regress`` handler: 0 if every command is bitwise identical, else 1."""
+    if not args.timeout > 0.0:
+        raise RegressError(f"--timeout: must be > 0, got {args.timeout}")
+    bag = Path(args.bag)
+    result = regress(bag, args.controller, args.experiment, args.timeout)
+    comparison = result.comparison
+    line = comparison.summary(_UNITS.get(_command_kind(bag), ""))
+    if result.unanswered and comparison.ok:
+        line = f"differs: {result.unanswered} recorded commands were never produced"
+    print(line)
+    return 0 if comparison.ok and not result.unanswered else 1
+
+
+def _command_kind(bag: Path) -> str:
+    robot = custom_data(bag).get(ROBOT, "")
+    try:
+        return load_robot(robot).command_kind if robot else ""
+    except PkmError:
+        return ""

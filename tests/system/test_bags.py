@@ -1,0 +1,164 @@
+"""Bags end to end: ``pkm run --bag`` in every storage and compression, read by two
+independent readers; the committed reference bags regress identically; the refresh script."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import random
+import subprocess
+import sys
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+import yaml
+from numpy.testing import assert_array_equal
+
+REPO = Path(__file__).resolve().parents[2]
+BAGS = REPO / "bags"
+PKM = [sys.executable, "-m", "pkm_ros.cli"]
+REFERENCE_BAGS = sorted(p.name for p in BAGS.iterdir() if (p / "metadata.yaml").is_file())
+
+
+@pytest.fixture
+def domain() -> Iterator[int]:
+    """A private ROS domain picked at random (other sandboxes on this host lease low ones)."""
+    saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")}
+    for candidate in random.sample(range(30, 102), 72):
+        lock = Path(tempfile.gettempdir()) / f"pkm-ros-domain-{candidate}.lock"
+        handle = open(lock, "w")  # noqa: SIM115 - held for the test's duration
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        os.environ.update(ROS_DOMAIN_ID=str(candidate), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+        try:
+            yield candidate
+        finally:
+            handle.close()
+            for key, value in saved.items():
+                if value is None:
+                    os.environ.pop(key, None)
+                else:
+                    os.environ[key] = value
+        return
+    pytest.skip("no free ROS domain")
+
+
+def pkm(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([*PKM, *args], cwd=cwd, env=dict(os.environ), capture_output=True,
+                          text=True, timeout=300)
+
+
+def metadata(bag: Path) -> dict:
+    return yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+
+
+@pytest.mark.parametrize("storage, compression", [("mcap", "none"), ("mcap", "zstd"),
+                                                  ("sqlite3", "none"), ("sqlite3", "zstd")])
+def test_run_records_every_loop_topic_in_each_storage(tmp_path: Path, domain: int,
+                                                      storage: str, compression: str) -> None:
+    """`pkm run --bag` writes a v9 bag whose loop traces equal the pure-core run bit for bit."""
+    from rosbags.rosbag2 import Reader
+
+    from pkm_ros.bag_io import read_record
+    from pkm_ros.core.experiment import load_experiment
+    from pkm_ros.core.simulate import simulate
+
+    out = pkm("run", "planar_p2p_computed_torque", "--duration", "0.08", "--bag", "bag",
+              "--storage", storage, "--compression", compression, cwd=tmp_path)
+    assert out.returncode in (0, 2), out.stderr  # 2: metrics need the full 0.2 s, not the bag
+    bag = tmp_path / "bag"
+    info = metadata(bag)
+    assert info["version"] == 9 and info["storage_identifier"] == storage
+    expected_mode = "message" if (storage, compression) == ("sqlite3", "zstd") else ""
+    assert (info["compression_mode"], info["compression_format"]) == \
+        (expected_mode, "zstd" if expected_mode else "")
+    counts = {t["topic_metadata"]["name"]: t["message_count"]
+              for t in info["topics_with_message_count"]}
+    assert counts["/pkm/encoder_state"] == 161 and counts["/pkm/command/force"] == 160
+    assert counts["/clock"] == 81 and counts["/pkm/truth/pose"] == 161
+    assert counts["/pkm/reference/joint"] >= 2 and counts["/diagnostics"] >= 2
+    for entry in info["topics_with_message_count"]:
+        (offered,) = entry["topic_metadata"]["offered_qos_profiles"]
+        assert (offered["reliability"], offered["durability"]) == ("reliable", "transient_local")
+    assert "pkm/experiment_yaml" in info["custom_data"]
+    with Reader(bag) as reader:
+        assert sum(1 for _ in reader.messages()) == info["message_count"]
+    experiment = load_experiment("planar_p2p_computed_torque").with_overrides(duration_s=0.08)
+    core = simulate(experiment)
+    record = read_record(bag, ("x", "y"), "force")
+    assert_array_equal(record.encoder, core.encoder)
+    assert_array_equal(record.command[:-1], core.command[:-1])
+    assert_array_equal(record.truth_X, core.truth_X)
+    if storage == "mcap":
+        from mcap.reader import make_reader
+        from mcap_ros2.decoder import DecoderFactory
+
+        (file,) = bag.glob("*.mcap")
+        with open(file, "rb") as stream:
+            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+            assert reader.get_header().profile == "ros2"
+            summary = reader.get_summary()
+            assert {c.compression for c in summary.chunk_indexes} == \
+                {"zstd" if compression == "zstd" else ""}
+            assert {s.encoding for s in summary.schemas.values()} == {"ros2msg"}
+            assert {c.message_encoding for c in summary.channels.values()} == {"cdr"}
+            states = [m.position[0] for _, _, _, m in
+                      reader.iter_decoded_messages(topics=["/pkm/encoder_state"])]
+        assert_array_equal(states, core.encoder[:, 0])
+
+
+def test_reference_bags_cover_every_planar_scheme_and_stay_small() -> None:
+    """bags/ holds both planar schemes, each self-contained, < ~1 MB in total."""
+    assert {"planar_p2p_computed_torque", "planar_p2p_pid"} <= set(REFERENCE_BAGS)
+    total = sum(f.stat().st_size for name in REFERENCE_BAGS for f in (BAGS / name).iterdir())
+    assert total < 1.1e6, total
+    for name in REFERENCE_BAGS:
+        embedded = yaml.safe_load(metadata(BAGS / name)["custom_data"]["pkm/experiment_yaml"])
+        assert embedded["name"] == name
+
+
+@pytest.mark.parametrize("name", REFERENCE_BAGS)
+def test_pkm_regress_on_each_reference_bag_is_identical(name: str, domain: int, capfd) -> None:
+    """`pkm regress bags/NAME --controller <its scheme>`: exit 0, every command identical."""
+    from pkm_ros.cli import main
+
+    bag = BAGS / name
+    info = metadata(bag)
+    scheme = yaml.safe_load(info["custom_data"]["pkm/experiment_yaml"])["controller"]["scheme"]
+    commands = sum(t["message_count"] for t in info["topics_with_message_count"]
+                   if t["topic_metadata"]["name"].startswith("/pkm/command/"))
+    assert commands >= 100
+    status = main(["regress", str(bag), "--controller", scheme])
+    output = capfd.readouterr()
+    assert status == 0, output.err
+    assert output.out.strip() == f"identical: {commands} commands"
+
+
+def test_refresh_script_regenerates_a_bag_that_regresses(tmp_path: Path, domain: int) -> None:
+    """scripts/refresh_reference_bags.py records N steps at full rate and indexes the result."""
+    out = subprocess.run([sys.executable, str(REPO / "scripts" / "refresh_reference_bags.py"),
+                          "planar_p2p_pid", "--steps", "40", "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=300, env=dict(os.environ))
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "planar_p2p_pid" in out.stdout and " ok " in out.stdout
+    counts = {t["topic_metadata"]["name"]: t["message_count"]
+              for t in metadata(tmp_path / "planar_p2p_pid")["topics_with_message_count"]}
+    assert counts["/pkm/encoder_state"] == 41 and counts["/pkm/command/force"] == 40
+    index = (tmp_path / "README.md").read_text()
+    assert "| `planar_p2p_pid` | planar2dof, pid, 2000 Hz, 40 steps (20 ms), 40 commands" in index
+
+
+def test_bench_reports_the_composed_layout_with_and_without_recording(domain: int) -> None:
+    """`pkm bench` measures composed_recording beside composed, in the documented JSON shape."""
+    from pkm_ros.bench import run_bench
+
+    figures = run_bench(duration_s=0.02, rates_hz=(2000.0,),
+                        layouts=("composed", "composed_recording"), only=("planar2dof",))
+    for layout in ("composed", "composed_recording"):
+        entry = figures["planar2dof"][layout]["2000"]
+        assert entry["real_time_factor"] > 0 and entry["steps_per_s"] > 0, entry

@@ -19,3 +19,7 @@ class EndStopError(PkmError):
 
 class GainError(ConfigError):
     """A controller gain is negative, non-finite or makes the closed loop unstable."""
+
+
+class RatingError(PkmError):
+    """An actuator exceeded a continuous rating (speed, current, voltage) under ``stop``."""

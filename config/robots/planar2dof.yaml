@@ -21,11 +21,18 @@ parameters:
   d1_max:       {value: 0.0995,  unit: m,      source: "seed 001 Table I"}
   d3_min:       {value: 0.1195,  unit: m,      source: "seed 001 Table I"}
   d3_max:       {value: 0.1595,  unit: m,      source: "seed 001 Table I"}
-  force_limit:  {value: 40.0,    unit: N,      source: "assumed: seed 001 Table III gives a 3 A peak current but no force constant; ironless linear motors of this size give 10-20 N/A, and 40 N is 4x the 9.4 N the 70 ms quintic needs"}
-  encoder_resolution: {value: 2.0e-7, unit: m, source: "seed 001 section IV (linear encoders, 0.2 um/count)"}
 plant:
-  # Pinocchio constraint dynamics, semi-implicit Euler. 50 us substeps (10 per 2 kHz period);
-  # Baumgarte gains keep the loop-closure gap below 1e-9 m (tests/unit/core/robots/test_planar2dof.py).
-  max_substep_s: 5.0e-5
-  baumgarte_kp: 1.0e8
-  baumgarte_kd: 1000.0
+  # One ClosedChainPlant (pkm_ros/core/plant/assembly.py): Pinocchio constraint dynamics by the
+  # explicit midpoint rule (RK2) in substeps of at most max_substep_s (5 per 2 kHz period).
+  # The Baumgarte corrector is critically damped at w = 5000 1/s (Kp = w^2, Kd = 2 w):
+  # w h = 0.5 at h = 100 us, |R| = 0.625 < 1 (closed_chain.py gives the bound).
+  integrator:
+    max_substep_s: 1.0e-4
+    baumgarte_kp: 2.5e7
+    baumgarte_kd: 1.0e4
+  actuators:
+    type: force_source          # ironless linear motors, current loop taken as ideal
+    effort_limit: {value: 40.0,    unit: N,      source: "assumed: seed 001 Table III gives a 3 A peak current but no force constant; ironless linear motors of this size give 10-20 N/A, and 40 N is 4x the 9.4 N the 70 ms quintic needs"}
+  sensors:
+    encoder:
+      resolution: {value: 2.0e-7, unit: m, source: "seed 001 section IV (linear encoders, 0.2 um/count)"}

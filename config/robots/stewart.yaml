@@ -57,23 +57,33 @@ parameters:
   roll_max:  {value: 0.17453292519943295, unit: rad, source: "seed 000 section 4 (phi_max = 10 deg)"}
   pitch_max: {value: 0.17453292519943295, unit: rad, source: "seed 000 section 4 (theta_max = 10 deg)"}
   yaw_max:   {value: 0.3490658503988659, unit: rad, source: "seed 000 section 4 (psi_max = 20 deg)"}
-  # -- coreless DC motor, Table 1 (units repaired) ----------------------------------------------
-  Kt:   {value: 0.0117, unit: "N*m/A", source: "seed 000 Table 1 prints 0.0117 mNm/A; unit typo: Ke = 0.00123 V/rpm = 0.01175 V*s/rad equals Kt in SI, so Kt = 11.7 mN*m/A (notes 1.1)"}
-  Ke:   {value: 0.011745634800260429, unit: "V*s/rad", source: "seed 000 Table 1 (0.00123 V/rpm) converted: 0.00123 * 60 / (2 pi)"}
-  Ra:   {value: 3.6, unit: ohm, source: "seed 000 Table 1 (armature resistance)"}
-  La_armature: {value: 2.2e-4, unit: H, source: "seed 000 Table 1 prints 0.00022 mH; read as 0.22 mH (tau_e = La/Ra = 61 us, typical of a 5 W coreless motor; 0.22 uH would give an unphysical 61 ns) (notes 1.1)"}
-  i_max: {value: 3.4, unit: A, source: "seed 000 Table 1 (maximum current Ia,max); enforced by the drive, which limits the applied voltage so |i| <= i_max"}
+  # -- coreless DC motor rotor, Table 1 (units repaired; its electrics are under plant) --------
   J_rotor: {value: 1.85e-7, unit: "kg*m^2", source: "seed 000 Table 1 prints 1.85 kgm2; read as 1.85 g*cm^2 (tau_m = Ra J / (Kt Ke) = 4.8 ms, typical; 1.85 kg*m^2 would give 4.8e4 s) (notes 1.1)"}
   J_screw: {value: 3.2e-7, unit: "kg*m^2", source: "assumed: steel ball screw 8 mm x 0.1 m, rho pi r^4 L / 2 = 3.2e-7 (notes 1.3 write 3e-6, a factor 10 too large); it turns at motor speed / gamma, so it adds only J_screw / gamma^2 = 1.2e-9 to the rotor's 1.85e-7"}
-  supply_voltage: {value: 48.0, unit: V, source: "assumed: the eq-51 trajectory needs up to 2.2e3 rad/s (21 krpm, above the 8200 rpm rating, notes 1.3), i.e. 26 V of back-emf; a 48 V bus (standard) gives the current loop headroom so no reference is ever clipped by the supply"}
-  encoder_counts_per_rev: {value: 4096.0, unit: "1", source: "assumed: 1024-line incremental encoder on the motor shaft, x4 quadrature (1.53 mrad/count, 30 nm of leg travel)"}
 plant:
-  # Pinocchio constraint dynamics (platform free-flyer + six U-P legs closed by 3D contacts at
-  # the spherical joints), semi-implicit Euler, one 100 us substep per 10 kHz period; the
-  # motors' RL circuits are integrated exactly over each substep. Baumgarte gains keep the
-  # loop-closure gap below 1e-9 m over the eq-51 runs (tests/unit/core/test_stewart_simulate.py;
-  # the full 10 s runs stay below 1e-11 m);
-  # Kp h^2 + 2 Kd h = 1.1 < 4 (stable at h = 1e-4 s).
-  max_substep_s: 1.0e-4
-  baumgarte_kp: 1.0e8
-  baumgarte_kd: 500.0
+  # One ClosedChainPlant: platform free-flyer + six U-P legs closed by 3D contacts at the
+  # spherical joints, explicit midpoint rule (RK2), one 100 us substep per 10 kHz period, the
+  # motors' RL circuits integrated exactly over each half substep (Strang split). Corrector
+  # critically damped at w = 5000 1/s: Kp = w^2, Kd = 2 w, w h = 0.5 (|R| = 0.625 < 1).
+  integrator:
+    max_substep_s: 1.0e-4
+    baumgarte_kp: 2.5e7
+    baumgarte_kd: 1.0e4
+  actuators:
+    type: dc_motor_ball_screw   # coreless DC motor, 16:1 gear, 2 mm ball screw (Table 1-2)
+    torque_constant:   {value: 0.0117, unit: "N*m/A", source: "seed 000 Table 1 prints 0.0117 mNm/A; unit typo: Ke = 0.00123 V/rpm = 0.01175 V*s/rad equals Kt in SI, so Kt = 11.7 mN*m/A (notes 1.1)"}
+    back_emf_constant: {value: 0.011745634800260429, unit: "V*s/rad", source: "seed 000 Table 1 (0.00123 V/rpm) converted: 0.00123 * 60 / (2 pi)"}
+    resistance:        {value: 3.6, unit: ohm, source: "seed 000 Table 1 (armature resistance)"}
+    inductance:        {value: 2.2e-4, unit: H, source: "seed 000 Table 1 prints 0.00022 mH; read as 0.22 mH (tau_e = La/Ra = 61 us, typical of a 5 W coreless motor; 0.22 uH would give an unphysical 61 ns) (notes 1.1)"}
+    current_limit:     {value: 3.4, unit: A, source: "seed 000 Table 1 (maximum current Ia,max); enforced by the drive, which limits the applied voltage so |i| <= i_max"}
+    supply_voltage:    {value: 48.0, unit: V, source: "assumed: the eq-51 trajectory needs up to 2.2e3 rad/s (21 krpm, above the 8200 rpm rating, notes 1.3), i.e. 26 V of back-emf; a 48 V bus (standard) gives the current loop headroom so no reference is ever clipped by the supply"}
+  sensors:
+    encoder:
+      resolution: {value: 0.0015339807878856412, unit: rad, source: "assumed: 1024-line incremental encoder on the motor shaft, x4 quadrature: 2 pi / 4096 rad (30 nm of leg travel)"}
+    drive_current: {}         # the drive measures the armature current (exact at the sample)
+  ratings:
+    # The eq-51 trajectory needs about 21 krpm (notes 1.3): reported, not enforced.
+    policy: warn
+    speed:   {value: 858.7019919812102, unit: "rad/s", source: "seed 000 Table 1 (rated speed 8200 rpm)"}
+    current: {value: 3.4, unit: A, source: "seed 000 Table 1 (Ia,max)"}
+    voltage: {value: 12.0, unit: V, source: "assumed: notes 1.1 propose 12 V nominal (Ia,max = 3.4 A is about the stall current 12 V / 3.6 ohm); the drive's bus is 48 V"}

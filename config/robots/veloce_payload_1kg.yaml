@@ -32,20 +32,27 @@ parameters:
   rear_arm_inertia:  {value: 0.0078125, unit: "kg*m^2", source: "assumed: uniform arm about the motor axis, m L^2 / 3"}
   rotor_inertia:     {value: 0.01515625, unit: "kg*m^2", source: "assumed: TMB0140 rotor + clamp hub, so that Ia = 0.01515625 + 0.0078125 + 0.05 x 0.375^2 = 0.03 kg m^2 (notes 5.3 light set; notes give 0.004 for the bare rotor, from seed 002 Table 1)"}
   screw_inertia:     {value: 8.8656036e-5, unit: "kg*m^2", source: "assumed: screw + tool about the vertical axis, so that Ms = MUTP + I/k^2 = 0.25 + 0.35 = 0.6 kg (notes 5.3 light set)"}
-  torque_limit:      {value: 127.0,  unit: "N*m", source: "seed 004 section 4 (ETEL TMB0140-100-3RBS peak torque)"}
-  speed_limit:       {value: 57.5958653, unit: "rad/s", source: "seed 004 section 4 (550 rpm)"}
   # Seed 004 section 4: "incremental optical encoders of 5000 pulses per revolution". Read as 5000 sin/cos periods
   # interpolated x4096 by the drive (12-bit interpolation): 20.48e6 counts/rev, 3.07e-7 rad/count. The seed's own
   # simulated APD/AFFPD errors (Table 2: 2.1e-5 / 1.1e-5 cm = 0.2 / 0.1 um) are ~500x below one count of a plain x4
   # decoding (3.14e-4 rad, ~0.1 mm at the plate), so its simulation resolved far below x4 counts; veloce_x4_encoder.yaml
   # is the x4 reading (20000 counts/rev) and shows what that quantization does to the comparison.
-  encoder_counts_per_rev: {value: 20480000.0, unit: "1/rev", source: "seed 004 section 4 (5000 pulses/rev); assumed sin/cos periods interpolated x4096 by the drive (3.07e-7 rad/count)"}
 payload:
   mass:       {value: 1.0, unit: kg, source: "assumed: 1 kg pick-and-place part (seed 004 section 4: VELOCE holds up to 10 kg)"}
   inertia_zz: {value: 0.0, unit: "kg*m^2", source: "assumed: compact part on the tool axis (point mass); Phi has no column for a payload inertia"}
 plant:
-  # Pinocchio constraint dynamics, semi-implicit Euler, one 100 us substep per 10 kHz period.
-  # Baumgarte gains keep the loop-closure gap below 1e-9 m (tests/unit/core/robots/test_veloce.py).
-  max_substep_s: 1.0e-4
-  baumgarte_kp: 1.0e8
-  baumgarte_kd: 500.0
+  # One ClosedChainPlant: explicit midpoint rule (RK2), one 100 us substep per 10 kHz period;
+  # corrector critically damped at w = 5000 1/s (Kp = w^2, Kd = 2 w, w h = 0.5, |R| = 0.625).
+  integrator:
+    max_substep_s: 1.0e-4
+    baumgarte_kp: 2.5e7
+    baumgarte_kd: 1.0e4
+  actuators:
+    type: direct_drive          # ETEL TMB0140 torque motors, current loop taken as ideal
+    effort_limit: {value: 127.0,  unit: "N*m", source: "seed 004 section 4 (ETEL TMB0140-100-3RBS peak torque)"}
+  sensors:
+    encoder:
+      resolution: {value: 3.0679615757712823e-07, unit: rad, source: "2 pi / 20480000 counts per rev: seed 004 section 4 (5000 pulses/rev); assumed sin/cos periods interpolated x4096 by the drive (3.07e-7 rad/count)"}
+  ratings:
+    policy: warn
+    speed: {value: 57.5958653, unit: "rad/s", source: "seed 004 section 4 (550 rpm)"}

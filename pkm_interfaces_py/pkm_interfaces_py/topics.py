@@ -9,6 +9,14 @@ REFERENCE_TASK = "/pkm/reference/task"  # trajectory_msgs/JointTrajectory chunks
 TRUTH_POSE = "/pkm/truth/pose"  # geometry_msgs/PoseStamped, plant -> metrics, RViz
 TRUTH_TWIST = "/pkm/truth/twist"  # geometry_msgs/TwistStamped
 TRUTH_ACTUATORS = "/pkm/truth/actuators"  # sensor_msgs/JointState: exact q, q_dot, applied effort
+# Truth channels a plant has when its parts give them: sensor_msgs/JointState, values in effort,
+# one named entry each (the plant's ``*_names``).
+TRUTH_MOTOR_CURRENT = "/pkm/truth/motor_current"  # [A] per actuator with electrics
+TRUTH_INTERNAL_FORCES = "/pkm/truth/internal_forces"  # [N] loop-closure forces, closure<i>_<axis>
+TRUTH_ENVIRONMENT_WRENCH = "/pkm/truth/environment_wrench"  # [N, N*m] <frame><i>_<fx..mz>
+TRUTH_SENSOR_WRENCH = "/pkm/truth/sensor_wrench"  # [N, N*m] exact wrench, <sensor>_<fx..mz>
+TRUTH_CHANNELS = (TRUTH_MOTOR_CURRENT, TRUTH_INTERNAL_FORCES, TRUTH_ENVIRONMENT_WRENCH,
+                  TRUTH_SENSOR_WRENCH)
 CONTROLLER_STATE = "/pkm/controller/state"  # sensor_msgs/JointState: scheme internals (estimates)
 DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/DiagnosticArray, all nodes, low rate
 
@@ -28,8 +36,9 @@ def command_topic(command_kind: str) -> str:
                          f"{', '.join(_COMMAND)})") from None
 
 
-def loop_topics(command_kind: str) -> dict[str, str]:
-    """Every topic a run records: name -> message type (rosbag2 type string)."""
+def loop_topics(command_kind: str, truth_channels: tuple[str, ...] = ()) -> dict[str, str]:
+    """Every topic a run records: name -> message type (rosbag2 type string), with the
+    ``truth_channels`` (of TRUTH_CHANNELS) the robot's plant has."""
     return {
         CLOCK: "rosgraph_msgs/msg/Clock",
         ENCODER_STATE: "sensor_msgs/msg/JointState",
@@ -41,6 +50,7 @@ def loop_topics(command_kind: str) -> dict[str, str]:
         TRUTH_ACTUATORS: "sensor_msgs/msg/JointState",
         CONTROLLER_STATE: "sensor_msgs/msg/JointState",
         DIAGNOSTICS: "diagnostic_msgs/msg/DiagnosticArray",
+        **dict.fromkeys(truth_channels, "sensor_msgs/msg/JointState"),
     }
 
 

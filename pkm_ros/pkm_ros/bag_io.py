@@ -78,11 +78,12 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
     command = topics.command_topic(command_kind)
     wanted = {topics.ENCODER_STATE, command, topics.REFERENCE_JOINT, topics.REFERENCE_TASK,
               topics.TRUTH_POSE, topics.TRUTH_ACTUATORS, topics.DIAGNOSTICS,
-              topics.CONTROLLER_STATE}
+              topics.CONTROLLER_STATE, *topics.TRUTH_CHANNELS}
     status: dict[str, str] = {}
     per_topic: dict[str, dict[int, object]] = {name: {} for name in wanted}
     names: tuple[str, ...] = ()
     state_names: tuple[str, ...] = ()
+    entries = {topic: () for topic in topics.TRUTH_CHANNELS}  # names of each channel's values
     reader = open_reader(path)
     try:
         connections = [c for c in reader.connections if c.topic in wanted]
@@ -103,6 +104,8 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
                     names = tuple(msg.name)
                 if connection.topic == topics.CONTROLLER_STATE and not state_names:
                     state_names = tuple(msg.name)
+                if connection.topic in entries and not entries[connection.topic]:
+                    entries[connection.topic] = tuple(msg.name)
     finally:
         reader.close()
     stamps = sorted(per_topic[topics.ENCODER_STATE])
@@ -144,6 +147,17 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
         status=status,
         controller_state=rows(topics.CONTROLLER_STATE, "position", len(state_names)),
         controller_state_names=state_names,
+        motor_current=rows(topics.TRUTH_MOTOR_CURRENT, "effort",
+                           len(entries[topics.TRUTH_MOTOR_CURRENT])),
+        internal_force=rows(topics.TRUTH_INTERNAL_FORCES, "effort",
+                            len(entries[topics.TRUTH_INTERNAL_FORCES])),
+        environment_wrench=rows(topics.TRUTH_ENVIRONMENT_WRENCH, "effort",
+                                len(entries[topics.TRUTH_ENVIRONMENT_WRENCH])),
+        sensor_wrench=rows(topics.TRUTH_SENSOR_WRENCH, "effort",
+                           len(entries[topics.TRUTH_SENSOR_WRENCH])),
+        internal_force_names=entries[topics.TRUTH_INTERNAL_FORCES],
+        environment_wrench_names=entries[topics.TRUTH_ENVIRONMENT_WRENCH],
+        sensor_wrench_names=entries[topics.TRUTH_SENSOR_WRENCH],
     )
 
 

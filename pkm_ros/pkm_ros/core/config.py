@@ -164,3 +164,29 @@ def per_joint(data: dict[str, Any], key: str, where: str, n: int, *,
     if minimum is not None and np.any(array < minimum):
         raise ConfigError(f"{where}.{key}: values must be >= {minimum:g}, got {raw!r}")
     return array
+
+
+def physical_per_joint(params: Mapping[str, Any], key: str, unit: str, where: str, n: int, *,
+                       minimum: float | None = 0.0, default: float | None = None) -> np.ndarray:
+    """Read a ``{value, unit, source}`` entry whose value is one number (all joints) or a list
+    of ``n``, check its unit and source, and return the ``n`` values.
+
+    Args:
+        params: The mapping holding the entry.
+        key: Entry name.
+        unit: Required unit string (SI).
+        where: Dotted path of ``params`` for the error message.
+        n: Number of joints.
+        minimum: Smallest accepted value (None: no bound).
+        default: Value for every joint when the entry is absent; None makes it required.
+    """
+    if key not in params and default is not None:
+        return np.full(n, float(default))
+    entry = params.get(key)
+    if not isinstance(entry, dict):
+        raise ConfigError(f"{where}.{key}: missing (expected {{value, unit, source}})")
+    if entry.get("unit") != unit:
+        raise ConfigError(f"{where}.{key}.unit: expected '{unit}', got {entry.get('unit')!r}")
+    if not str(entry.get("source", "")).strip():
+        raise ConfigError(f"{where}.{key}.source: every physical parameter needs a source")
+    return per_joint(entry, "value", f"{where}.{key}", n, minimum=minimum)

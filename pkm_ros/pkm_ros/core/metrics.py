@@ -90,9 +90,35 @@ def metric_set(experiment: Any) -> ModuleType:
         raise ConfigError(f"{experiment.name}.metrics.kind: unknown metric set {kind!r}") from None
 
 
+def _status_value(text: str) -> float | int | str:
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def plant_metrics(record: RunRecord) -> dict[str, Any]:
+    """What every run reports beside its metric set: the peak loop-closure (internal) force,
+    the peak motor current where the actuators have electrics, and the ratings summary
+    (steps over each rating, peak ratio, its actuator) where the robot rates them."""
+    metrics: dict[str, Any] = {}
+    if record.internal_force.size:
+        metrics["peak_internal_force_n"] = float(np.max(np.abs(record.internal_force)))
+    if record.motor_current.size:
+        metrics["peak_motor_current_a"] = float(np.max(np.abs(record.motor_current)))
+    ratings = {key.removeprefix("rating_"): _status_value(value)
+               for key, value in record.status.items() if key.startswith("rating_")}
+    if ratings:
+        metrics["ratings"] = ratings
+    return metrics
+
+
 def experiment_metrics(experiment: Any, trajectory: Any, record: RunRecord) -> dict[str, Any]:
-    """The metrics an experiment asks for."""
-    return metric_set(experiment).compute(experiment, trajectory, record)
+    """The metrics an experiment asks for, and the plant's (`plant_metrics`)."""
+    return {**metric_set(experiment).compute(experiment, trajectory, record),
+            **plant_metrics(record)}
 
 
 def window_metrics(experiment: Any, trajectory: Any, record: RunRecord) -> WindowMetrics:
@@ -109,6 +135,7 @@ def window_metrics(experiment: Any, trajectory: Any, record: RunRecord) -> Windo
     else:  # a metric set that only knows complete runs
         values, unavailable = module.compute(experiment, trajectory, record), {}
         start_s, end_s = 0.0, duration_s
+    values = {**values, **plant_metrics(record)}
     t = record.t_s
     partial = (bool(unavailable) or not reaches_s(t, max(end_s, duration_s))
                or float(t[0]) > max(start_s, 0.0) + _half_period_s(t))

@@ -30,6 +30,13 @@ class RunRecord:
         status: The plant's end-of-run status: level (OK / ERROR), message, summary values.
         controller_state: Controller internals after update k (e.g. estimates), (N, m).
         controller_state_names: Names of its columns.
+        motor_current: Exact motor currents [A], (N, n_act), or (N, 0) without electrics.
+        internal_force: Loop-closure forces [N], (N, m) (`internal_force_names`).
+        environment_wrench: Environment wrenches [N, N*m], (N, 6 per source).
+        sensor_wrench: Exact force/torque sensor wrenches [N, N*m], (N, 6 per sensor).
+        internal_force_names: Column names of ``internal_force``.
+        environment_wrench_names: Column names of ``environment_wrench``.
+        sensor_wrench_names: Column names of ``sensor_wrench``.
     """
 
     t_s: np.ndarray
@@ -48,6 +55,13 @@ class RunRecord:
     status: dict[str, str] = field(default_factory=dict)
     controller_state: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     controller_state_names: tuple[str, ...] = ()
+    motor_current: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    internal_force: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    environment_wrench: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    sensor_wrench: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    internal_force_names: tuple[str, ...] = ()
+    environment_wrench_names: tuple[str, ...] = ()
+    sensor_wrench_names: tuple[str, ...] = ()
 
     def truncated(self, rows: int) -> RunRecord:
         """The first ``rows`` rows (a run that ended early)."""

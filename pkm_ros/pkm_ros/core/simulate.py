@@ -16,6 +16,7 @@ from pkm_ros.core.controllers import build_controller
 from pkm_ros.core.controllers.base import Controller
 from pkm_ros.core.errors import PkmError
 from pkm_ros.core.experiment import Experiment
+from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.plant.base import Plant
 from pkm_ros.core.record import RunRecord
 from pkm_ros.core.robots import load_robot
@@ -41,7 +42,7 @@ def build_run(experiment: Experiment) -> RunObjects:
     trajectory = build_trajectory(experiment.trajectory, robot)
     trajectory.validate(experiment.period_s, experiment.duration_s)
     controller = build_controller(experiment.scheme, robot, experiment.gains, experiment.period_s)
-    plant = robot.build_plant()
+    plant = build_plant(robot)
     plant.reset(trajectory.start_pose())
     return RunObjects(robot, plant, trajectory, controller)
 
@@ -67,6 +68,13 @@ def simulate(experiment: Experiment, run: RunObjects | None = None) -> RunRecord
         loop_gap_m=np.empty(rows),
         actuator_names=robot.actuator_names,
         task_names=robot.task_names,
+        motor_current=np.empty((rows, len(plant.motor_current_names))),
+        internal_force=np.empty((rows, len(plant.internal_force_names))),
+        environment_wrench=np.empty((rows, len(plant.environment_wrench_names))),
+        sensor_wrench=np.empty((rows, len(plant.sensor_wrench_names))),
+        internal_force_names=plant.internal_force_names,
+        environment_wrench_names=plant.environment_wrench_names,
+        sensor_wrench_names=plant.sensor_wrench_names,
     )
     state_names = controller.internal_state_names()
     record.controller_state_names = state_names
@@ -92,7 +100,8 @@ def simulate(experiment: Experiment, run: RunObjects | None = None) -> RunRecord
             record.status = {"level": "ERROR", "message": f"t = {(k + 1) * dt:.6f} s: {error}"}
             last = k + 1
     record.status.update(steps=str(last), rejected_commands=str(pipeline.rejected),
-                         max_loop_closure_gap_m=f"{np.max(record.loop_gap_m[:last + 1]):.3e}")
+                         max_loop_closure_gap_m=f"{np.max(record.loop_gap_m[:last + 1]):.3e}",
+                         **plant.summary())
     return record.truncated(last + 1) if last < n else record
 
 
@@ -107,3 +116,7 @@ def _record_row(record: RunRecord, k: int, measurement: Measurement, truth: Trut
     record.truth_q_dot[k] = truth.actuator_velocity
     record.effort[k] = truth.actuator_effort
     record.loop_gap_m[k] = truth.loop_closure_gap_m
+    record.motor_current[k] = truth.motor_current
+    record.internal_force[k] = truth.internal_force
+    record.environment_wrench[k] = truth.environment_wrench
+    record.sensor_wrench[k] = truth.sensor_wrench

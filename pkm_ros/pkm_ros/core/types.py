@@ -11,6 +11,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+def _empty() -> np.ndarray:
+    return np.zeros(0)
+
+
 @dataclass
 class Measurement:
     """What the sensors of the drives give at one sample.
@@ -19,11 +23,14 @@ class Measurement:
         position: Quantized actuator positions [m or rad], one per actuator.
         velocity: Actuator velocities [m/s or rad/s] if a drive measures them, else None.
         current: Motor currents [A] if the drive measures them, else None.
+        wrench: Force/torque sensor readings (fx, fy, fz, mx, my, mz per sensor, in the
+            sensor's frame) [N, N*m] if the robot has one, else None.
     """
 
     position: np.ndarray
     velocity: np.ndarray | None = None
     current: np.ndarray | None = None
+    wrench: np.ndarray | None = None
 
 
 @dataclass
@@ -42,9 +49,9 @@ class Reference:
     position: np.ndarray
     velocity: np.ndarray
     acceleration: np.ndarray
-    task_position: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    task_velocity: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    task_acceleration: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    task_position: np.ndarray = field(default_factory=_empty)
+    task_velocity: np.ndarray = field(default_factory=_empty)
+    task_acceleration: np.ndarray = field(default_factory=_empty)
 
 
 @dataclass
@@ -56,8 +63,14 @@ class Truth:
         task_velocity: Platform velocity in the robot's task coordinates.
         actuator_position: Exact actuator positions [m or rad].
         actuator_velocity: Exact actuator velocities [m/s or rad/s].
-        actuator_effort: Effort actually applied at the joints after saturation [N or N*m].
+        actuator_effort: Effort the actuators applied at their joints over the last substep,
+            after saturation [N or N*m].
         loop_closure_gap_m: Largest loop-closure position error of the closed chain [m].
+        motor_current: Motor currents [A] where the actuators have electrics, else empty.
+        internal_force: Loop-closure (constraint) forces, three per closure [N], in each
+            closure's joint-1 frame (`Plant.internal_force_names`).
+        environment_wrench: Wrench each environment source applied [N, N*m], six per source.
+        sensor_wrench: Exact wrench across each force/torque sensor's joint [N, N*m].
     """
 
     task_position: np.ndarray
@@ -66,3 +79,7 @@ class Truth:
     actuator_velocity: np.ndarray
     actuator_effort: np.ndarray
     loop_closure_gap_m: float = 0.0
+    motor_current: np.ndarray = field(default_factory=_empty)
+    internal_force: np.ndarray = field(default_factory=_empty)
+    environment_wrench: np.ndarray = field(default_factory=_empty)
+    sensor_wrench: np.ndarray = field(default_factory=_empty)

@@ -19,6 +19,7 @@ from rclpy.task import Future
 from pkm_interfaces_py import cdr, qos, topics
 from pkm_ros.core.errors import PkmError
 from pkm_ros.core.experiment import Experiment, load_experiment
+from pkm_ros.core.plant.base import Plant
 
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
@@ -37,6 +38,18 @@ def declare_experiment(node: Node) -> Experiment:
     rate = node.declare_parameter("rate_hz", 0.0).value
     duration = node.declare_parameter("duration_s", 0.0).value
     return load_experiment(name).with_overrides(rate_hz=rate or None, duration_s=duration or None)
+
+
+def truth_channels(plant: Plant) -> dict[str, tuple[str, ...]]:
+    """The truth topics ``plant`` has (topics.TRUTH_CHANNELS with at least one entry), each
+    with the names of its entries."""
+    names = {
+        topics.TRUTH_MOTOR_CURRENT: plant.motor_current_names,
+        topics.TRUTH_INTERNAL_FORCES: plant.internal_force_names,
+        topics.TRUTH_ENVIRONMENT_WRENCH: plant.environment_wrench_names,
+        topics.TRUTH_SENSOR_WRENCH: plant.sensor_wrench_names,
+    }
+    return {topic: entries for topic, entries in names.items() if entries}
 
 
 class Recording(Protocol):

@@ -23,6 +23,7 @@ from sensor_msgs.msg import JointState
 from pkm_interfaces_py import cdr, convert, qos, topics
 from pkm_ros.core.command_pipeline import CommandPipeline
 from pkm_ros.core.errors import PkmError
+from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.robots import load_robot
 from pkm_ros.core.trajectories import build_trajectory
 from pkm_ros.nodes.common import (
@@ -34,6 +35,7 @@ from pkm_ros.nodes.common import (
     Recording,
     declare_experiment,
     spin_node,
+    truth_channels,
 )
 
 OUTCOME_TAG = "pkm-plant-outcome "
@@ -57,7 +59,7 @@ class PlantNode(Node):
                                        experiment.command_delay_steps).value
         self.robot = load_robot(experiment.robot)
         trajectory = build_trajectory(experiment.trajectory, self.robot)
-        self.plant = self.robot.build_plant()
+        self.plant = build_plant(self.robot)
         self.plant.reset(trajectory.start_pose())
         self.pipeline = CommandPipeline(self.robot.n_actuators, int(delay))
         self.period_ns = experiment.period_ns
@@ -90,6 +92,15 @@ class PlantNode(Node):
                 (JointState, topics.ENCODER_STATE), (JointState, topics.TRUTH_ACTUATORS),
                 (PoseStamped, topics.TRUTH_POSE), (TwistStamped, topics.TRUTH_TWIST),
                 (Clock, topics.CLOCK)))
+        # truth channel -> (the Truth field it carries, its publisher, its CDR writer)
+        fields = {topics.TRUTH_MOTOR_CURRENT: "motor_current",
+                  topics.TRUTH_INTERNAL_FORCES: "internal_force",
+                  topics.TRUTH_ENVIRONMENT_WRENCH: "environment_wrench",
+                  topics.TRUTH_SENSOR_WRENCH: "sensor_wrench"}
+        self._truth_channels = [
+            (fields[topic], LoopPublisher(self, JointState, topic, qos.LOOP, recording),
+             cdr.JointStateCdr(entries, 0, 0, len(entries)))
+            for topic, entries in truth_channels(self.plant).items()]
         self.diagnostics = Diagnostics(self, recording)
         self.create_subscription(JointState, topics.command_topic(self.plant.command_kind),
                                  self.on_command, qos.COMMAND_READER)
@@ -158,6 +169,10 @@ class PlantNode(Node):
             t_ns, truth.actuator_position, truth.actuator_velocity, truth.actuator_effort))
         self.pose_pub.publish(self._pose_cdr.serialize(t_ns, truth.task_position))
         self.twist_pub.publish(self._twist_cdr.serialize(t_ns, truth.task_velocity))
+        for field, publisher, writer in self._truth_channels:
+            publisher.publish(writer.serialize(t_ns, effort=getattr(truth, field)))
+        for event in self.plant.pop_events():
+            self.diagnostics.report(WARN, f"t = {t_ns * 1e-9:.6f} s: {event}", None, t_ns)
         self.max_loop_gap_m = max(self.max_loop_gap_m, truth.loop_closure_gap_m)
         if self.k % self.clock_every == 0 or self.k >= self.n_steps:
             self.clock_pub.publish(self._clock_cdr.serialize(t_ns))
@@ -170,6 +185,7 @@ class PlantNode(Node):
             "steps": str(self.k),
             "rejected_commands": str(self.pipeline.rejected),
             "max_loop_closure_gap_m": f"{self.max_loop_gap_m:.3e}",
+            **self.plant.summary(),
         }, self.k * self.period_ns)
         self.outcome = (level, message, time.perf_counter() - self._wall_start)
         if not self.done.done():
@@ -184,7 +200,8 @@ class PlantNode(Node):
                                             "steps": self.k, "wall_s": wall}), flush=True)
         for publisher in (self.state_pub.publisher, self.actuators_pub.publisher,
                           self.pose_pub.publisher, self.twist_pub.publisher,
-                          self.clock_pub.publisher, self.diagnostics.publisher):
+                          self.clock_pub.publisher, self.diagnostics.publisher,
+                          *(channel[1].publisher for channel in self._truth_channels)):
             publisher.wait_for_all_acked(Duration(seconds=5.0))
 
 

@@ -34,8 +34,9 @@ from pkm_interfaces_py import qos, topics
 from pkm_ros.bag_tools import experiment_custom_data
 from pkm_ros.bag_writer import DEFAULT_CHUNK_SIZE, open_bag
 from pkm_ros.core.errors import ConfigError
+from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.robots import load_robot
-from pkm_ros.nodes.common import declare_experiment, finish_with_plant, spin_node
+from pkm_ros.nodes.common import declare_experiment, finish_with_plant, spin_node, truth_channels
 
 __all__ = ["RecorderNode", "main", "message_class"]
 
@@ -84,7 +85,8 @@ class RecorderNode(Node):
                                experiment_custom_data(experiment, robot.name), int(chunk_size))
         self.closed = False
         self._sinks: dict[str, Callable[[bytes], None]] = {}
-        for topic, msgtype in topics.loop_topics(robot.command_kind).items():
+        channels = tuple(truth_channels(build_plant(robot)))
+        for topic, msgtype in topics.loop_topics(robot.command_kind, channels).items():
             profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP
             topic_id = self.writer.add_topic(topic, msgtype, [qos.offered_qos_for_bag(profile)])
             self._sinks[topic] = self.writer.stamped_writer(topic_id)

@@ -17,10 +17,19 @@ class Plant(ABC):
     Attributes:
         n_actuators: Length of the command vector ``u``.
         command_kind: ``force`` [N], ``torque`` [N*m] or ``voltage`` [V].
+        motor_current_names: Names of ``Truth.motor_current``'s entries (none without
+            electrics).
+        internal_force_names: Names of ``Truth.internal_force``'s entries.
+        environment_wrench_names: Names of ``Truth.environment_wrench``'s entries.
+        sensor_wrench_names: Names of ``Truth.sensor_wrench``'s (and the measured) entries.
     """
 
     n_actuators: int
     command_kind: str
+    motor_current_names: tuple[str, ...] = ()
+    internal_force_names: tuple[str, ...] = ()
+    environment_wrench_names: tuple[str, ...] = ()
+    sensor_wrench_names: tuple[str, ...] = ()
 
     @abstractmethod
     def reset(self, X0: np.ndarray) -> None:
@@ -42,14 +51,21 @@ class Plant(ABC):
     def truth(self) -> Truth:
         """Exact state for metrics only."""
 
+    def summary(self) -> dict[str, str]:
+        """End-of-run figures beyond the record (e.g. rating violations), as strings."""
+        return {}
 
-def check_end_stops(names: Sequence[str], position: np.ndarray, lower: np.ndarray | float,
-                    upper: np.ndarray | float, unit: str) -> None:
-    """Raise EndStopError naming the first joint outside [lower, upper] (SI ``unit``)."""
+    def pop_events(self) -> list[str]:
+        """One-line warnings raised since the last call (e.g. a rating first exceeded)."""
+        return []
+
+
+def check_end_stops(names: Sequence[str], position: np.ndarray, lower: np.ndarray,
+                    upper: np.ndarray, units: Sequence[str]) -> None:
+    """Raise EndStopError naming the first joint outside [lower, upper] (SI ``units``)."""
     outside = (position < lower) | (position > upper)
     if outside.any():
         i = int(np.argmax(outside))
-        low = float(np.broadcast_to(lower, position.shape)[i])
-        high = float(np.broadcast_to(upper, position.shape)[i])
+        unit = units[i]
         raise EndStopError(f"{names[i]} hit its end stop at {position[i]:.6g} {unit} "
-                           f"(range [{low:.6g}, {high:.6g}] {unit})")
+                           f"(range [{lower[i]:.6g}, {upper[i]:.6g}] {unit})")

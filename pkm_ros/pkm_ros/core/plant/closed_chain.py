@@ -1,13 +1,27 @@
-"""Pinocchio constraint dynamics of a closed kinematic chain, with Baumgarte stabilisation.
+"""Pinocchio constraint dynamics of a closed kinematic chain, integrated at second order.
 
-A parallel robot is modelled as a kinematic tree plus loop-closure constraints
-(`pinocchio.RigidConstraintModel`). `ClosedChain.advance` integrates it by semi-implicit Euler
-in fixed substeps; the Baumgarte corrector keeps the loop-closure gap near (Kd/Kp)*|J v|.
+A parallel robot is a kinematic tree plus loop-closure constraints
+(`pinocchio.RigidConstraintModel`). `ClosedChain.step` advances (q, v) over one substep h by
+the explicit midpoint rule (RK2) on the constrained acceleration a(q, v, tau):
+
+    a1 = a(q, v, tau(q, v))
+    q_m = q (+) h/2 v,          v_m = v + h/2 a1
+    a2 = a(q_m, v_m, tau(q_m, v_m))
+    q' = q (+) h v_m,           v' = v + h a2
+
+((+) is `pinocchio.integrate`, exact on the configuration manifold), so the error after a
+fixed time falls as h^2. The Baumgarte corrector makes each loop-closure error e obey
+e'' + Kd e' + Kp e = 0; its eigenvalues lambda = -Kd/2 +- sqrt(Kd^2/4 - Kp) must lie inside
+the scheme's stability region |R(h lambda)| < 1, R(z) = 1 + z + z^2/2 (a convex region, so a
+shorter substep stays stable). Semi-implicit Euler's gains (Kp = 1e8, Kd = 500) fail this at
+h = 100 us (|R| = 1.09): with RK2 the corrector is best critically damped, Kp = w^2,
+Kd = 2 w with w h <= 1 (|R| <= 0.5 at w h = 1).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import cmath
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -16,6 +30,19 @@ import pinocchio as pin
 
 from pkm_ros.core.config import number
 from pkm_ros.core.errors import ConfigError
+
+GeneralizedForce = Callable[[float, np.ndarray, np.ndarray, np.ndarray], None]
+
+
+def rk2_amplification(z: complex) -> float:
+    """|R(z)| of the explicit midpoint rule for the test equation y' = lambda y, z = h lambda."""
+    return abs(1.0 + z + 0.5 * z * z)
+
+
+def corrector_eigenvalues(kp: float, kd: float) -> tuple[complex, complex]:
+    """Roots of s^2 + Kd s + Kp: the loop-closure error modes [1/s]."""
+    root = cmath.sqrt(0.25 * kd * kd - kp)
+    return -0.5 * kd + root, -0.5 * kd - root
 
 
 @dataclass(frozen=True)
@@ -32,30 +59,34 @@ class IntegratorConfig:
         proximal_max_iter: Proximal iterations per solve [-].
     """
 
-    max_substep_s: float = 5e-5
-    baumgarte_kp: float = 1e8
-    baumgarte_kd: float = 500.0
+    max_substep_s: float = 1e-4
+    baumgarte_kp: float = 2.5e7
+    baumgarte_kd: float = 1e4
     proximal_mu: float = 1e-8
     proximal_max_iter: int = 10
 
     def __post_init__(self) -> None:
         if not self.max_substep_s > 0.0:
-            raise ConfigError(f"plant.max_substep_s must be > 0, got {self.max_substep_s}")
+            raise ConfigError(f"plant.integrator.max_substep_s must be > 0, got "
+                              f"{self.max_substep_s}")
         if self.baumgarte_kp < 0.0 or self.baumgarte_kd < 0.0:
-            raise ConfigError("plant.baumgarte_kp and baumgarte_kd must be >= 0")
-        # Semi-implicit Euler on the corrector's second-order error dynamics is stable for
-        # Kp*h^2 + 2*Kd*h < 4 at the substep h.
-        h = self.max_substep_s
-        margin = self.baumgarte_kp * h * h + 2.0 * self.baumgarte_kd * h
-        if margin >= 4.0:
-            raise ConfigError("plant Baumgarte gains unstable at max_substep_s: need "
-                              f"Kp*h^2 + 2*Kd*h < 4, got {margin:.3g}")
-
+            raise ConfigError("plant.integrator.baumgarte_kp and baumgarte_kd must be >= 0")
+        for mode in corrector_eigenvalues(self.baumgarte_kp, self.baumgarte_kd):
+            if mode != 0 and rk2_amplification(self.max_substep_s * mode) >= 1.0:
+                raise ConfigError(
+                    "plant.integrator: Baumgarte gains unstable for RK2 at max_substep_s = "
+                    f"{self.max_substep_s:g} s: mode {mode:.4g} 1/s gives |R(h lambda)| = "
+                    f"{rk2_amplification(self.max_substep_s * mode):.3f} >= 1 (choose "
+                    "Kp = w^2, Kd = 2 w with w h <= 1)")
 
     @classmethod
     def from_mapping(cls, data: dict[str, Any], where: str) -> IntegratorConfig:
-        """From a robot YAML's ``plant`` mapping (``max_substep_s``, ``baumgarte_kp/kd``;
-        each missing one keeps its default)."""
+        """From a robot YAML's ``plant.integrator`` mapping (``max_substep_s``,
+        ``baumgarte_kp``, ``baumgarte_kd``; each missing one keeps its default)."""
+        unknown = sorted(set(data) - {"max_substep_s", "baumgarte_kp", "baumgarte_kd"})
+        if unknown:
+            raise ConfigError(f"{where}: unknown key '{unknown[0]}' (expected max_substep_s, "
+                              "baumgarte_kp, baumgarte_kd)")
         return cls(
             max_substep_s=number(data, "max_substep_s", where, positive=True,
                                  default=cls.max_substep_s),
@@ -65,14 +96,21 @@ class IntegratorConfig:
 
 
 class ClosedChain:
-    """A Pinocchio tree with loop-closure constraints and its integrator state (q, v)."""
+    """A Pinocchio tree with loop-closure constraints and its state (q, v).
+
+    Attributes:
+        q: Configuration (replaced by every step).
+        v: Velocity (updated in place by every step).
+        tau: Generalized force buffer of the stages [N or N*m per velocity coordinate].
+        constraint_force: Stacked loop-closure forces of the last stage (the midpoint) [N],
+            three per CONTACT_3D closure, in the closure's joint-1 frame.
+    """
 
     def __init__(self, model: pin.Model, constraints: Sequence[pin.RigidConstraintModel],
-                 actuated_v_indices: Sequence[int], config: IntegratorConfig) -> None:
+                 config: IntegratorConfig) -> None:
         """Args:
             model: Pinocchio model of the spanning tree.
             constraints: Loop closures (their Baumgarte gains are set here).
-            actuated_v_indices: Velocity index of each actuated joint, in command order.
             config: Integration settings.
         """
         self.model = model
@@ -86,39 +124,64 @@ class ClosedChain:
             [c.createData() for c in self.constraints])
         pin.initConstraintDynamics(self.model, self.data, self.constraints, self.constraint_datas)
         self.settings = pin.ProximalSettings(1e-12, config.proximal_mu, config.proximal_max_iter)
-        self.actuated = np.asarray(actuated_v_indices, dtype=int)
         self.q = pin.neutral(model)
         self.v = np.zeros(model.nv)
+        self.constraint_force = np.zeros(sum(c.residualSize() for c in self.constraints))
         self.tau = np.zeros(model.nv)
+        self._v_mid = np.zeros(model.nv)
+        self._dv = np.zeros(model.nv)
         self._gap_data = model.createData()
+        self._closures = [(c.joint1_id, c.joint1_placement.translation.copy(), c.joint2_id,
+                           c.joint2_placement.translation.copy()) for c in self.constraints]
 
     def set_state(self, q: np.ndarray, v: np.ndarray) -> None:
         """Set the configuration and velocity (both copied)."""
         self.q = np.array(q, dtype=float)
         self.v = np.array(v, dtype=float)
 
-    def acceleration(self, actuator_effort: np.ndarray) -> np.ndarray:
-        """Constrained acceleration at the current state under ``actuator_effort``."""
-        self.tau[self.actuated] = actuator_effort
-        return pin.constraintDynamics(self.model, self.data, self.q, self.v, self.tau,
-                                      self.constraints, self.constraint_datas, self.settings)
+    def acceleration(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """Constrained acceleration at (q, v) under the generalized force ``tau`` (a view of
+        Pinocchio's data, overwritten by the next call)."""
+        return pin.constraintDynamics(self.model, self.data, q, v, tau, self.constraints,
+                                      self.constraint_datas, self.settings)
 
-    def advance(self, actuator_effort: np.ndarray, dt_s: float) -> None:
-        """One semi-implicit Euler substep of length ``dt_s`` with the effort held."""
-        a = self.acceleration(actuator_effort)
-        self.v += dt_s * a
-        self.q = pin.integrate(self.model, self.q, dt_s * self.v)
+    def step(self, t_s: float, h: float, force: GeneralizedForce | None) -> None:
+        """One explicit-midpoint substep of length ``h`` [s] from time ``t_s``.
+
+        Args:
+            t_s: Time at the substep's start [s].
+            h: Substep [s].
+            force: ``force(t, q, v, tau)`` writes the generalized force at a stage into
+                ``tau`` (actuators, friction, environment), called at t and t + h/2; None
+                when it depends on neither time nor state: `tau` then holds it.
+        """
+        q, v, tau, dv = self.q, self.v, self.tau, self._dv
+        if force is not None:
+            force(t_s, q, v, tau)
+        a1 = self.acceleration(q, v, tau)
+        v_mid = self._v_mid
+        np.multiply(a1, 0.5 * h, out=v_mid)
+        v_mid += v
+        np.multiply(v, 0.5 * h, out=dv)
+        q_mid = pin.integrate(self.model, q, dv)
+        if force is not None:
+            force(t_s + 0.5 * h, q_mid, v_mid, tau)
+        a2 = self.acceleration(q_mid, v_mid, tau)
+        np.copyto(self.constraint_force, self.data.lambda_c)
+        np.multiply(v_mid, h, out=dv)
+        self.q = pin.integrate(self.model, q, dv)
+        np.multiply(a2, h, out=dv)
+        v += dv
 
     def loop_closure_gap(self) -> float:
-        """Largest distance between the two frames of any loop closure [m]."""
-        data = self._gap_data
-        pin.forwardKinematics(self.model, data, self.q)
-        gap = 0.0
-        for c in self.constraints:
-            oM1 = data.oMi[c.joint1_id] * c.joint1_placement
-            oM2 = data.oMi[c.joint2_id] * c.joint2_placement
-            gap = max(gap, float(np.linalg.norm(oM1.translation - oM2.translation)))
-        return gap
+        """Largest distance between the two points of any loop closure [m]."""
+        pin.forwardKinematics(self.model, self._gap_data, self.q)
+        placements = self._gap_data.oMi
+        worst = 0.0
+        for joint1, point1, joint2, point2 in self._closures:
+            d = placements[joint1].act(point1) - placements[joint2].act(point2)
+            worst = max(worst, float(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
+        return float(np.sqrt(worst))
 
     def substeps(self, dt_s: float) -> tuple[int, float]:
         """Number and length of the equal substeps that split ``dt_s``."""

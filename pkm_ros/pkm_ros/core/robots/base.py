@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from pkm_ros.core.plant.base import Plant
+from pkm_ros.core.mechanism import Mechanism
 
 
 class Robot(ABC):
@@ -21,6 +20,7 @@ class Robot(ABC):
         command_kind: What the actuators take: ``force`` [N], ``torque`` [N*m], ``voltage`` [V].
         actuator_lower: Lower actuator limits [m or rad].
         actuator_upper: Upper actuator limits [m or rad].
+        plant_section: The robot YAML's ``plant`` mapping (the parts the plant assembles).
     """
 
     name: str
@@ -29,6 +29,7 @@ class Robot(ABC):
     command_kind: str
     actuator_lower: np.ndarray
     actuator_upper: np.ndarray
+    plant_section: dict[str, Any]
 
     @property
     def n_actuators(self) -> int:
@@ -52,8 +53,9 @@ class Robot(ABC):
         """Time derivative of J_m along X_dot, so q_ddot = J_m X_ddot + J_m_dot X_dot."""
 
     @abstractmethod
-    def build_plant(self, plant_config: dict[str, Any] | None = None) -> Plant:
-        """Full-fidelity plant (Pinocchio closed chain + actuators + sensors)."""
+    def mechanism(self) -> Mechanism:
+        """The full-fidelity Pinocchio closed chain the plant integrates
+        (`pkm_ros.core.plant.assembly.build_plant` adds the parts of ``plant_section``)."""
 
     def check_workspace(self, X: np.ndarray) -> None:
         """Raise WorkspaceError if ``X`` is unreachable or needs an actuator past its stroke."""

@@ -28,12 +28,8 @@ import pinocchio as pin
 
 from pkm_ros.core.config import physical, section
 from pkm_ros.core.errors import ConfigError, WorkspaceError
-from pkm_ros.core.plant.actuators import ForceSource
-from pkm_ros.core.plant.base import Plant, check_end_stops
-from pkm_ros.core.plant.closed_chain import ClosedChain, IntegratorConfig
-from pkm_ros.core.plant.sensors import Encoder
+from pkm_ros.core.mechanism import Mechanism
 from pkm_ros.core.robots.base import Robot
-from pkm_ros.core.types import Measurement, Truth
 
 
 @dataclass(frozen=True)
@@ -55,8 +51,6 @@ class Planar2DofParameters:
     d1_max_m: float
     d3_min_m: float
     d3_max_m: float
-    force_limit_n: float  # peak motor force [N]
-    encoder_resolution_m: float  # [m/count]
 
 
 def from_config(data: dict[str, Any], where: str = "planar2dof") -> Planar2Dof:
@@ -79,15 +73,12 @@ def from_config(data: dict[str, Any], where: str = "planar2dof") -> Planar2Dof:
         d1_max_m=physical(p, "d1_max", "m", w),
         d3_min_m=physical(p, "d3_min", "m", w),
         d3_max_m=physical(p, "d3_max", "m", w),
-        force_limit_n=physical(p, "force_limit", "N", w, positive=True),
-        encoder_resolution_m=physical(p, "encoder_resolution", "m", w, positive=True),
     )
     if not params.d1_min_m < params.d1_max_m < params.d3_min_m < params.d3_max_m:
         raise ConfigError(f"{w}: need d1_min < d1_max < d3_min < d3_max (seed 001 eq before 1)")
     if max(params.r2_m, params.r4_m) > params.l_m:
         raise ConfigError(f"{w}: r2 and r4 must not exceed l")
-    integrator = IntegratorConfig.from_mapping(data.get("plant") or {}, f"{where}.plant")
-    return Planar2Dof(str(data.get("name", where)), params, integrator)
+    return Planar2Dof(str(data.get("name", where)), params, data.get("plant") or {})
 
 
 class Planar2Dof(Robot):
@@ -97,10 +88,10 @@ class Planar2Dof(Robot):
     command_kind = "force"
 
     def __init__(self, name: str, params: Planar2DofParameters,
-                 integrator: IntegratorConfig | None = None) -> None:
+                 plant_section: dict[str, Any] | None = None) -> None:
         self.name = name
         self.params = params
-        self.integrator = integrator or IntegratorConfig()
+        self.plant_section = plant_section or {}
         self.actuator_names = ("d1", "d3")
         self.actuator_lower = np.array([params.d1_min_m, params.d3_min_m])
         self.actuator_upper = np.array([params.d1_max_m, params.d3_max_m])
@@ -261,67 +252,24 @@ class Planar2Dof(Robot):
         ]
         return model, constraints
 
-    def build_plant(self, plant_config: dict[str, Any] | None = None) -> Planar2DofPlant:
-        """Pinocchio closed-chain plant with force-source motors and linear encoders."""
-        return Planar2DofPlant(self)
+    def mechanism(self) -> Mechanism:
+        """The closed chain for the plant: sliders d1, d3 driven, the platform point G as the
+        ``platform`` frame (task pose G = platform + (0, dy))."""
+        model, constraints = self.build_pinocchio()
+        py = model.getJointId("platform_y")
+        model.addFrame(pin.Frame("platform", py, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+        dy = self.params.dy_m
 
+        def state_from_task(X: np.ndarray, X_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            return self.chain_state(self.ik(X), self.inverse_jacobian(X) @ X_dot)
 
-class Planar2DofPlant(Plant):
-    """The stage as the truth: closed-chain dynamics, saturated linear motors, 0.2 um encoders.
+        def task_from_state(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            return np.array([q[4], q[5] + dy]), np.array([v[4], v[5]])
 
-    End stops: leaving a stroke raises EndStopError (the run stops with that event).
-    """
-
-    command_kind = "force"
-
-    def __init__(self, robot: Planar2Dof) -> None:
-        self.robot = robot
-        self.n_actuators = 2
-        model, constraints = robot.build_pinocchio()
-        self.chain = ClosedChain(model, constraints, [0, 2], robot.integrator)
-        self.actuators = ForceSource(np.full(2, robot.params.force_limit_n))
-        self.encoders = Encoder(np.full(2, robot.params.encoder_resolution_m))
-        self._measurement = Measurement(position=np.zeros(2))
-        self._actuator_q = np.zeros(2)
-        self._actuator_v = np.zeros(2)
-
-    def reset(self, X0: np.ndarray) -> None:
-        """Rest at pose ``X0`` [m]; raises WorkspaceError if it is outside the strokes."""
-        self.robot.check_workspace(X0)
-        Q, V = self.robot.chain_state(self.robot.ik(X0), np.zeros(2))
-        self.chain.set_state(Q, V)
-        self.actuators.reset()
-        self._sync()
-
-    def step(self, u: np.ndarray, dt_s: float) -> None:
-        """Integrate one control period with the motor forces ``u`` [N] held."""
-        n, h = self.chain.substeps(dt_s)
-        effort = self.actuators.substep(u, self._actuator_q, self._actuator_v, dt_s)
-        for _ in range(n):
-            self.chain.advance(effort, h)
-        self._sync()
-        check_end_stops(self.robot.actuator_names, self._actuator_q, self.robot.actuator_lower,
-                        self.robot.actuator_upper, "m")
-
-    def _sync(self) -> None:
-        self._actuator_q[0] = self.chain.q[0]
-        self._actuator_q[1] = self.chain.q[2]
-        self._actuator_v[0] = self.chain.v[0]
-        self._actuator_v[1] = self.chain.v[2]
-
-    def measure(self) -> Measurement:
-        """Linear-encoder readings of d1, d3 [m] (no velocity: the drives give none)."""
-        self._measurement.position = self.encoders.read(self._actuator_q)
-        return self._measurement
-
-    def truth(self) -> Truth:
-        """Platform point G [m], its velocity [m/s], actuator state and applied forces [N]."""
-        q, v = self.chain.q, self.chain.v
-        return Truth(
-            task_position=np.array([q[4], q[5] + self.robot.params.dy_m]),
-            task_velocity=np.array([v[4], v[5]]),
-            actuator_position=self._actuator_q.copy(),
-            actuator_velocity=self._actuator_v.copy(),
-            actuator_effort=self.actuators._effort.copy(),
-            loop_closure_gap_m=self.chain.loop_closure_gap(),
-        )
+        return Mechanism(
+            model=model, constraints=constraints, actuator_names=self.actuator_names,
+            actuated_joints=("d1", "d3"), actuator_units=("m", "m"),
+            actuator_ratio=np.ones(2), joint_home=np.zeros(2),
+            joint_lower=self.actuator_lower.copy(), joint_upper=self.actuator_upper.copy(),
+            task_names=self.task_names, state_from_task=state_from_task,
+            task_from_state=task_from_state, check_pose=self.check_workspace)

@@ -28,17 +28,25 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
+import pinocchio as pin
 
 from pkm_ros.core.config import physical, section
 from pkm_ros.core.errors import ConfigError, WorkspaceError
-from pkm_ros.core.plant.closed_chain import IntegratorConfig
+from pkm_ros.core.mechanism import Mechanism
 from pkm_ros.core.robots.base import Robot
-
-if TYPE_CHECKING:
-    from pkm_ros.core.plant.stewart_plant import StewartPlant
+from pkm_ros.core.robots.stewart_geometry import (
+    cross_cols,
+    euler_rate_matrix,
+    euler_rate_matrix_dot,
+    euler_rates,
+    leg_axes,
+    rotation_zyx,
+    skew,
+    universal_axes,
+)
 
 TASK_NAMES = ("x", "y", "z", "roll", "pitch", "yaw")
 TASK_UNITS = ("m", "m", "m", "rad", "rad", "rad")
@@ -68,15 +76,8 @@ class StewartParameters:
     screw_lead_m: float  # Lbs: leg travel per screw turn [m/rev]
     half_stroke_m: float  # leg stroke either side of the home length [m]
     workspace_limits: tuple[float, ...]  # |x|,|y|,|z| [m], |roll|,|pitch|,|yaw| [rad]
-    torque_constant_n_m_per_a: float  # Kt [N*m/A]
-    back_emf_constant_v_s_per_rad: float  # Ke [V*s/rad]
-    resistance_ohm: float  # Ra [ohm]
-    inductance_h: float  # La (armature) [H]
-    current_limit_a: float  # Ia,max [A]
     rotor_inertia_kg_m2: float  # J (motor rotor) [kg*m^2]
     screw_inertia_kg_m2: float  # ball screw about its axis [kg*m^2]
-    supply_voltage_v: float  # drive bus voltage [V]
-    encoder_counts_per_rev: float  # motor encoder counts per motor revolution [-]
 
     @property
     def transmission_rad_per_m(self) -> float:
@@ -89,11 +90,6 @@ class StewartParameters:
         k = self.transmission_rad_per_m
         return k * k * self.rotor_inertia_kg_m2 + (2.0 * math.pi / self.screw_lead_m) ** 2 \
             * self.screw_inertia_kg_m2
-
-    @property
-    def force_constant_n_per_a(self) -> float:
-        """Leg force per motor current, Kt k (efficiency 1) [N/A]."""
-        return self.torque_constant_n_m_per_a * self.transmission_rad_per_m
 
 
 def from_config(data: dict[str, Any], where: str = "stewart") -> Stewart:
@@ -126,15 +122,8 @@ def from_config(data: dict[str, Any], where: str = "stewart") -> Stewart:
         workspace_limits=(pos("x_max", "m"), pos("y_max", "m"), pos("z_max", "m"),
                           pos("roll_max", "rad"), pos("pitch_max", "rad"),
                           pos("yaw_max", "rad")),
-        torque_constant_n_m_per_a=pos("Kt", "N*m/A"),
-        back_emf_constant_v_s_per_rad=pos("Ke", "V*s/rad"),
-        resistance_ohm=pos("Ra", "ohm"),
-        inductance_h=pos("La_armature", "H"),
-        current_limit_a=pos("i_max", "A"),
         rotor_inertia_kg_m2=pos("J_rotor", "kg*m^2"),
         screw_inertia_kg_m2=physical(p, "J_screw", "kg*m^2", w),
-        supply_voltage_v=pos("supply_voltage", "V"),
-        encoder_counts_per_rev=pos("encoder_counts_per_rev", "1"),
     )
     if params.screw_inertia_kg_m2 < 0.0:
         raise ConfigError(f"{w}.J_screw: must be >= 0, got {params.screw_inertia_kg_m2}")
@@ -144,45 +133,7 @@ def from_config(data: dict[str, Any], where: str = "stewart") -> Stewart:
     if params.workspace_limits[5] >= math.pi / 2 or max(params.workspace_limits[3:5]) >= \
             math.pi / 2:
         raise ConfigError(f"{w}: angular workspace limits must be below 90 deg (ZYX singularity)")
-    integrator = IntegratorConfig.from_mapping(data.get("plant") or {}, f"{where}.plant")
-    return Stewart(str(data.get("name", where)), params, integrator)
-
-
-def rotation_zyx(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """R = Rz(yaw) Ry(pitch) Rx(roll) (scalar math: faster than composing 3x3 products)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
-
-
-def euler_rate_matrix(pitch: float, yaw: float) -> np.ndarray:
-    """E with omega_world = E [roll_dot, pitch_dot, yaw_dot] for ZYX Euler angles."""
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array([[cy * cp, -sy, 0.0], [sy * cp, cy, 0.0], [-sp, 0.0, 1.0]])
-
-
-def euler_rate_matrix_dot(pitch: float, yaw: float, pitch_dot: float,
-                          yaw_dot: float) -> np.ndarray:
-    """dE/dt along the Euler rates."""
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array([
-        [-sy * yaw_dot * cp - cy * sp * pitch_dot, -cy * yaw_dot, 0.0],
-        [cy * yaw_dot * cp - sy * sp * pitch_dot, -sy * yaw_dot, 0.0],
-        [-cp * pitch_dot, 0.0, 0.0],
-    ])
-
-
-def euler_zyx(R: np.ndarray) -> tuple[float, float, float]:
-    """(roll, pitch, yaw) of R = Rz(yaw) Ry(pitch) Rx(roll), |pitch| < 90 deg."""
-    return (math.atan2(R[2, 1], R[2, 2]), math.asin(max(-1.0, min(1.0, -R[2, 0]))),
-            math.atan2(R[1, 0], R[0, 0]))
+    return Stewart(str(data.get("name", where)), params, data.get("plant") or {})
 
 
 class Stewart(Robot):
@@ -192,10 +143,10 @@ class Stewart(Robot):
     command_kind = "voltage"
 
     def __init__(self, name: str, params: StewartParameters,
-                 integrator: IntegratorConfig | None = None) -> None:
+                 plant_section: dict[str, Any] | None = None) -> None:
         self.name = name
         self.params = params
-        self.integrator = integrator or IntegratorConfig()
+        self.plant_section = plant_section or {}
         self.actuator_names = tuple(f"motor{i}" for i in range(6))
         self.k_rad_per_m = params.transmission_rad_per_m
         self.base_points, self.platform_points = joint_layout(params)
@@ -433,25 +384,34 @@ class Stewart(Robot):
         return np.linalg.solve(J_l.T, Q)
 
     # -- plant ------------------------------------------------------------------------------
-    def build_plant(self, plant_config: dict[str, Any] | None = None) -> StewartPlant:
-        """Pinocchio closed-chain plant with DC motors, drives and motor encoders."""
-        from pkm_ros.core.plant.stewart_plant import StewartPlant
+    def mechanism(self) -> Mechanism:
+        """The closed chain for the plant: six leg-length joints driven, motor angles
+        k (l - l_home) as the actuator coordinates, the ``platform`` frame at the platform's
+        joint plane."""
+        from pkm_ros.core.robots.stewart_chain import StewartModel, platform_pose
 
-        return StewartPlant(self)
+        structure = StewartModel(self)
+        model = structure.model
+        model.addFrame(pin.Frame("platform", model.getJointId("platform"), pin.SE3.Identity(),
+                                 pin.FrameType.OP_FRAME))
+        height = self.params.height_m
 
+        def state_from_task(X: np.ndarray, X_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            omega = euler_rate_matrix(float(X[4]), float(X[5])) @ X_dot[3:]
+            return structure.state(X, np.concatenate((X_dot[:3], omega)))
 
-_NEXT = np.array([1, 2, 0])
-_PREVIOUS = np.array([2, 0, 1])
+        def task_from_state(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            X, R = platform_pose(q, height)
+            rates = euler_rates(X[4], X[5], R @ v[3:6])
+            return X, np.concatenate((R @ v[0:3], rates))
 
-
-def cross_cols(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Column-wise cross products of (3, n) arrays (4x cheaper than np.cross here)."""
-    return a[_NEXT] * b[_PREVIOUS] - a[_PREVIOUS] * b[_NEXT]
-
-
-def skew(w: np.ndarray) -> np.ndarray:
-    """[w]x with [w]x v = w x v."""
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+        return Mechanism(
+            model=model, constraints=structure.constraints, actuator_names=self.actuator_names,
+            actuated_joints=tuple(f"leg{i}" for i in range(6)), actuator_units=("rad",) * 6,
+            actuator_ratio=np.full(6, self.k_rad_per_m), joint_home=np.full(6, self.l_home_m),
+            joint_lower=np.full(6, self.leg_lower_m), joint_upper=np.full(6, self.leg_upper_m),
+            task_names=self.task_names, state_from_task=state_from_task,
+            task_from_state=task_from_state, check_pose=self.check_workspace)
 
 
 def joint_layout(params: StewartParameters) -> tuple[np.ndarray, np.ndarray]:
@@ -466,38 +426,3 @@ def joint_layout(params: StewartParameters) -> tuple[np.ndarray, np.ndarray]:
         platform[i] = params.upper_radius_m * np.array([math.cos(top), math.sin(top), 0.0])
         base[i] = params.lower_radius_m * np.array([math.cos(bottom), math.sin(bottom), 0.0])
     return base, platform
-
-
-def universal_axes(base_points: np.ndarray, platform_points: np.ndarray,
-                   home_position: np.ndarray) -> np.ndarray:
-    """Orientation R0_i (6, 3, 3) of each universal joint: z along the home leg.
-
-    Columns: x = first joint axis (horizontal, perpendicular to the home leg), y = second
-    axis at zero angles, z = home leg direction. The joint is singular 90 deg away from home.
-    """
-    frames = np.zeros((6, 3, 3))
-    for i in range(6):
-        z = home_position + platform_points[i] - base_points[i]
-        z /= np.linalg.norm(z)
-        x = np.cross(np.array([0.0, 0.0, 1.0]), z)
-        x /= np.linalg.norm(x)
-        frames[i] = np.column_stack((x, np.cross(z, x), z))
-    return frames
-
-
-def universal_angles(frame: np.ndarray, u: np.ndarray) -> tuple[float, float]:
-    """Angles (q1, q2) of a universal joint with orientation ``frame`` aligned with u.
-
-    The leg direction is frame Rx(q1) Ry(q2) e_z = frame (sin q2, -sin q1 cos q2,
-    cos q1 cos q2).
-    """
-    d = frame.T @ u
-    return math.atan2(-d[1], d[2]), math.asin(max(-1.0, min(1.0, d[0])))
-
-
-def leg_axes(frame: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """World axes a1 (fixed) and a2 (after the first rotation) of the universal joint."""
-    q1, _ = universal_angles(frame, u)
-    a1 = frame[:, 0]
-    a2 = frame @ np.array([0.0, math.cos(q1), math.sin(q1)])
-    return a1, a2

@@ -1,4 +1,4 @@
-"""Full-fidelity plant of the seed 000 Stewart platform: Pinocchio closed chain + DC motors.
+"""Pinocchio closed chain of the seed 000 Stewart platform (the plant's full-fidelity model).
 
 Spanning tree (nq = 25, nv = 24): the platform is a free flyer on the universe (mass mp, disc
 inertia, COM at the platform joint plane); each leg is its own chain from the base, a
@@ -16,18 +16,18 @@ the leg and platform masses (the motors see an almost constant, decoupled load).
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
-from pkm_ros.core.plant.base import Plant, check_end_stops
-from pkm_ros.core.plant.closed_chain import ClosedChain
-from pkm_ros.core.plant.dc_motor import DcMotorBallScrew
-from pkm_ros.core.plant.sensors import Encoder
-from pkm_ros.core.robots.stewart import euler_zyx
-from pkm_ros.core.types import Measurement, Truth
+from pkm_ros.core.robots.stewart_geometry import (
+    euler_zyx,
+    leg_axes,
+    rotation_zyx,
+    universal_angles,
+    universal_axes,
+)
 
 if TYPE_CHECKING:
     from pkm_ros.core.robots.stewart import Stewart
@@ -47,8 +47,6 @@ class StewartModel:
     """
 
     def __init__(self, robot: Stewart, include_motor_inertia: bool = True) -> None:
-        from pkm_ros.core.robots.stewart import universal_axes
-
         p = robot.params
         model = pin.Model()
         model.name = robot.name
@@ -101,8 +99,6 @@ class StewartModel:
             X: Task pose (x, y, z, roll, pitch, yaw).
             twist: (p_dot [m/s], omega [rad/s]) in the world frame; None for rest.
         """
-        from pkm_ros.core.robots.stewart import leg_axes, rotation_zyx, universal_angles
-
         robot = self.robot
         R = rotation_zyx(float(X[3]), float(X[4]), float(X[5]))
         position = robot.home_position + np.asarray(X[:3], dtype=float)
@@ -144,112 +140,3 @@ def platform_pose(q: np.ndarray, height_m: float) -> tuple[np.ndarray, np.ndarra
     ])
     X = np.array([q[0], q[1], q[2] - height_m, *euler_zyx(R)])
     return X, R
-
-
-class StewartPlant(Plant):
-    """The platform as the truth: closed-chain dynamics, DC motors with drives, encoders.
-
-    ``measure()`` gives what the drives have: quantized motor angles [rad] (4096 counts/rev,
-    zero at home) and the motor currents [A] at the sample instant (exact: no current-sensor
-    noise modelled); no velocity (the controller differentiates the encoder).
-    End stops: a leg leaving its stroke raises EndStopError.
-    """
-
-    command_kind = "voltage"
-
-    def __init__(self, robot: Stewart) -> None:
-        p = robot.params
-        self.robot = robot
-        self.n_actuators = 6
-        self.structure = StewartModel(robot)
-        self.chain = ClosedChain(self.structure.model, self.structure.constraints,
-                                 self.structure.leg_v, robot.integrator)
-        self.motors = DcMotorBallScrew(
-            6, resistance_ohm=p.resistance_ohm, inductance_h=p.inductance_h,
-            torque_constant_n_m_per_a=p.torque_constant_n_m_per_a,
-            back_emf_constant_v_s_per_rad=p.back_emf_constant_v_s_per_rad,
-            transmission_rad_per_m=p.transmission_rad_per_m,
-            current_limit_a=p.current_limit_a, supply_voltage_v=p.supply_voltage_v)
-        self.encoders = Encoder(np.full(6, 2.0 * math.pi / p.encoder_counts_per_rev))
-        self._measurement = Measurement(position=np.zeros(6), current=np.zeros(6))
-        self._leg_q = np.zeros(6)
-        self._leg_names = tuple(f"leg {i}" for i in range(6))
-        self._leg_v = np.zeros(6)
-        self._motor_angle = np.zeros(6)
-        self._k = robot.k_rad_per_m
-        self._universal_q2 = self.structure.universal_q + 1
-        self._base_cols = np.ascontiguousarray(robot.base_points.T)
-        self._platform_cols = np.ascontiguousarray(robot.platform_points.T)
-
-    def reset(self, X0: np.ndarray) -> None:
-        """Rest at pose ``X0``, zero currents; WorkspaceError outside the workspace."""
-        self.robot.check_workspace(X0)
-        Q, V = self.structure.state(X0)
-        self.chain.set_state(Q, V)
-        self.motors.reset()
-        self._sync()
-
-    def step(self, u: np.ndarray, dt_s: float) -> None:
-        """Integrate one control period with the motor voltages ``u`` [V] held."""
-        n, h = self.chain.substeps(dt_s)
-        for _ in range(n):
-            force = self.motors.substep(u, self._leg_q, self._leg_v, h)
-            self.chain.advance(force, h)
-            self._sync()
-        check_end_stops(self._leg_names, self._leg_q, self.robot.leg_lower_m,
-                        self.robot.leg_upper_m, "m")
-
-    def _sync(self) -> None:
-        np.take(self.chain.q, self.structure.leg_q, out=self._leg_q)
-        np.take(self.chain.v, self.structure.leg_v, out=self._leg_v)
-
-    def measure(self) -> Measurement:
-        """Encoder motor angles [rad] and drive currents [A] (arrays reused every call)."""
-        np.subtract(self._leg_q, self.robot.l_home_m, out=self._motor_angle)
-        self._motor_angle *= self._k
-        self._measurement.position = self.encoders.read(self._motor_angle)
-        self._measurement.current[:] = self.motors.current
-        return self._measurement
-
-    def truth(self) -> Truth:
-        """Platform pose (task coordinates) and Euler-rate velocity, motor angles and rates,
-        leg forces [N] (means over the last substep) and the loop-closure gap [m]."""
-        q, v = self.chain.q, self.chain.v
-        X, R = platform_pose(q, self.robot.params.height_m)
-        p_dot = R @ v[0:3]
-        omega = R @ v[3:6]
-        # Euler rates from omega = E [roll, pitch, yaw]_dot (ZYX)
-        cp, sp = math.cos(X[4]), math.sin(X[4])
-        cy, sy = math.cos(X[5]), math.sin(X[5])
-        roll_dot = (cy * omega[0] + sy * omega[1]) / cp
-        pitch_dot = -sy * omega[0] + cy * omega[1]
-        yaw_dot = omega[2] + sp * roll_dot
-        return Truth(
-            task_position=X,
-            task_velocity=np.array([p_dot[0], p_dot[1], p_dot[2], roll_dot, pitch_dot,
-                                    yaw_dot]),
-            actuator_position=self._k * (self._leg_q - self.robot.l_home_m),
-            actuator_velocity=self._k * self._leg_v,
-            actuator_effort=self.motors.effort.copy(),
-            loop_closure_gap_m=self.loop_closure_gap(R),
-        )
-
-    def loop_closure_gap(self, R: np.ndarray | None = None) -> float:
-        """Largest distance between a piston tip and its platform joint [m].
-
-        The same quantity as `ClosedChain.loop_closure_gap`, vectorised over the legs
-        (2x cheaper than six SE3 products); ``R`` is the platform rotation if known.
-        """
-        q = self.chain.q
-        if R is None:
-            R = platform_pose(q, self.robot.params.height_m)[1]
-        q1 = q[self.structure.universal_q]
-        q2 = q[self._universal_q2]
-        c2 = np.cos(q2)
-        local = np.array([np.sin(q2), -np.sin(q1) * c2, np.cos(q1) * c2])
-        tips = np.einsum("ijk,ki->ji", self.structure.frames, local)
-        tips *= self._leg_q
-        tips += self._base_cols
-        tips -= R @ self._platform_cols
-        tips -= q[0:3, None]
-        return float(np.sqrt(np.max(np.einsum("ij,ij->j", tips, tips))))

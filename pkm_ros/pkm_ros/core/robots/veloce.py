@@ -47,20 +47,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
+import pinocchio as pin
 
-from pkm_ros.core.config import number, physical, section
+from pkm_ros.core.config import physical, section
 from pkm_ros.core.errors import ConfigError, WorkspaceError
-from pkm_ros.core.plant.closed_chain import IntegratorConfig
+from pkm_ros.core.mechanism import Mechanism
 from pkm_ros.core.robots.base import Robot
-
-if TYPE_CHECKING:
-    from pkm_ros.core.plant.veloce_plant import VelocePlant
+from pkm_ros.core.robots.veloce_chain import UPPER_CHAINS, build_pinocchio, chain_state
 
 AZIMUTHS_RAD = np.deg2rad([45.0, 135.0, 225.0, 315.0])  # Par4 layout (notes section 5.3)
-UPPER_CHAINS = np.array([0.0, 1.0, 0.0, 1.0])  # delta_i: chains 2, 4 hold the upper plate part
 PARAMETER_NAMES = ("MTP", "MUTP", "Ms", "Ia", "ma_ra", "m_load")  # eq 4, seed 004 section 3.5
 
 
@@ -89,19 +87,12 @@ class VeloceParameters:
     rear_arm_inertia_kg_m2: float  # rear arm about the motor axis [kg*m^2]
     rotor_inertia_kg_m2: float  # motor rotor + clamp hub about its axis [kg*m^2]
     screw_inertia_kg_m2: float  # screw + tool about the vertical axis [kg*m^2]
-    torque_limit_n_m: float  # peak motor torque [N*m]
-    speed_limit_rad_s: float  # motor speed limit [rad/s]
-    encoder_counts_per_rev: float  # counts per motor revolution [1/rev]
 
     @property
     def screw_k_m_rad(self) -> float:
         """k = lead / (2 pi): separation change per tool radian [m/rad]."""
         return self.screw_lead_m / (2.0 * math.pi)
 
-    @property
-    def encoder_resolution_rad(self) -> float:
-        """One encoder count [rad]."""
-        return 2.0 * math.pi / self.encoder_counts_per_rev
 
 
 @dataclass(frozen=True)
@@ -178,14 +169,10 @@ def from_config(data: dict[str, Any], where: str = "veloce") -> Veloce:
         rear_arm_inertia_kg_m2=physical(p, "rear_arm_inertia", "kg*m^2", w, positive=True),
         rotor_inertia_kg_m2=physical(p, "rotor_inertia", "kg*m^2", w, positive=True),
         screw_inertia_kg_m2=physical(p, "screw_inertia", "kg*m^2", w, positive=True),
-        torque_limit_n_m=physical(p, "torque_limit", "N*m", w, positive=True),
-        speed_limit_rad_s=physical(p, "speed_limit", "rad/s", w, positive=True),
-        encoder_counts_per_rev=physical(p, "encoder_counts_per_rev", "1/rev", w, positive=True),
     )
     validate_parameters(params, w)
     payload = payload_from_mapping(data.get("payload") or {}, f"{where}.payload")
-    integrator = IntegratorConfig.from_mapping(data.get("plant") or {}, f"{where}.plant")
-    return Veloce(str(data.get("name", where)), params, payload, integrator)
+    return Veloce(str(data.get("name", where)), params, payload, data.get("plant") or {})
 
 
 def payload_from_mapping(data: dict[str, Any], where: str) -> Payload:
@@ -232,11 +219,11 @@ class Veloce(Robot):
     parameter_names = PARAMETER_NAMES  # order of Phi (eq 4)
 
     def __init__(self, name: str, params: VeloceParameters, payload: Payload | None = None,
-                 integrator: IntegratorConfig | None = None) -> None:
+                 plant_section: dict[str, Any] | None = None) -> None:
         self.name = name
         self.params = params
         self.payload = payload or Payload()
-        self.integrator = integrator or IntegratorConfig()
+        self.plant_section = plant_section or {}
         self.actuator_names = ("q1", "q2", "q3", "q4")
         self.actuator_lower = np.full(4, params.q_min_rad)
         self.actuator_upper = np.full(4, params.q_max_rad)
@@ -588,25 +575,30 @@ class Veloce(Robot):
         return self._phi_nominal if phi is None else np.asarray(phi, float)
 
     # -- plant ----------------------------------------------------------------------------------
-    def build_plant(self, plant_config: dict[str, Any] | None = None) -> VelocePlant:
-        """Pinocchio closed-chain plant; ``plant_config`` may override the payload.
+    def mechanism(self) -> Mechanism:
+        """The closed chain for the plant (with the robot's payload): the four arm joints
+        driven, the ``tool`` frame on the lower plate part."""
+        model, constraints, layout = build_pinocchio(self, self.payload)
+        model.addFrame(pin.Frame("tool", layout.lower, pin.SE3.Identity(),
+                                 pin.FrameType.OP_FRAME))
+        lo, up = layout.lower_q, layout.upper_q
+        lo_v, up_v = layout.lower_v, layout.upper_v
+        h0, k = self.params.plate_separation_m, self.k
 
-        Args:
-            plant_config: Optional ``{payload_mass_kg, payload_inertia_zz_kg_m2}`` (plain
-                numbers); absent keys keep the robot YAML's ``payload`` section.
-        """
-        from pkm_ros.core.plant.veloce_plant import VelocePlant
+        def state_from_task(X: np.ndarray, X_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            return chain_state(self, model, layout, X, X_dot)
 
-        payload = self.payload
-        if plant_config:
-            where = f"{self.name}.plant_config"
-            payload = Payload(
-                number(plant_config, "payload_mass_kg", where, default=payload.mass_kg),
-                number(plant_config, "payload_inertia_zz_kg_m2", where,
-                       default=payload.inertia_zz_kg_m2))
-            if payload.mass_kg < 0.0 or payload.inertia_zz_kg_m2 < 0.0:
-                raise ConfigError(f"{where}: payload mass and inertia must be >= 0")
-        return VelocePlant(self, payload)
+        def task_from_state(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            return (np.array([q[lo], q[lo + 1], q[lo + 2], (q[up] - h0) / k]),
+                    np.array([v[lo_v], v[lo_v + 1], v[lo_v + 2], v[up_v] / k]))
+
+        return Mechanism(
+            model=model, constraints=constraints, actuator_names=self.actuator_names,
+            actuated_joints=tuple(model.names[j] for j in layout.arms),
+            actuator_units=("rad",) * 4, actuator_ratio=np.ones(4), joint_home=np.zeros(4),
+            joint_lower=self.actuator_lower.copy(), joint_upper=self.actuator_upper.copy(),
+            task_names=self.task_names, state_from_task=state_from_task,
+            task_from_state=task_from_state, check_pose=self.check_workspace)
 
 
 def _pose(X: np.ndarray) -> tuple[float, float, float, float]:

@@ -1,5 +1,5 @@
-"""VELOCE plant (seed 004): Pinocchio closed chain with full forearm inertia, gravity, 127 N*m
-direct drives and quantizing encoders.
+"""Pinocchio closed chain of VELOCE (seed 004), the plant's full-fidelity model: full forearm
+inertia and gravity.
 
 Spanning tree (nv = 16) and loop closures:
     chain i: rear arm on a revolute joint about w_i at A_i (the motor; rotor inertia as its
@@ -26,16 +26,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from pkm_ros.core.plant.actuators import ForceSource
-from pkm_ros.core.plant.base import Plant, check_end_stops
-from pkm_ros.core.plant.closed_chain import ClosedChain, IntegratorConfig
-from pkm_ros.core.plant.sensors import Encoder
-from pkm_ros.core.robots.veloce import UPPER_CHAINS
-from pkm_ros.core.types import Measurement, Truth
-
 if TYPE_CHECKING:
     from pkm_ros.core.robots.veloce import Payload, Veloce
 
+UPPER_CHAINS = np.array([0.0, 1.0, 0.0, 1.0])  # delta_i: chains 2, 4 hold the upper plate part
 FOREARM_AXIAL_INERTIA_KG_M2 = 1e-7  # ball-jointed rods spin freely: a negligible axial inertia
 PLATE_ROTARY_INERTIA_KG_M2 = 1e-4  # plate parts only translate: any positive value is inert
 
@@ -156,97 +150,3 @@ def chain_state(robot: Veloce, model: pin.Model, layout: VeloceLayout, X: np.nda
     Q[layout.upper_q] = robot.separation(float(X[3]))
     V[layout.upper_v] = robot.k * X_dot[3]
     return Q, V
-
-
-class VelocePlant(Plant):
-    """VELOCE as the truth: closed-chain rigid bodies, saturated direct drives, encoders.
-
-    End stops: leaving [q_min, q_max] raises EndStopError (the run stops with that event).
-    """
-
-    command_kind = "torque"
-
-    def __init__(self, robot: Veloce, payload: Payload,
-                 integrator: IntegratorConfig | None = None) -> None:
-        """Args:
-            robot: The robot.
-            payload: Mass on the tool (the plant's truth).
-            integrator: Integration settings (default: the robot YAML's ``plant`` section).
-        """
-        self.robot = robot
-        self.payload = payload
-        self.n_actuators = 4
-        model, constraints, layout = build_pinocchio(robot, payload)
-        self.layout = layout
-        self.chain = ClosedChain(model, constraints, layout.arm_v, integrator or robot.integrator)
-        p = robot.params
-        self.actuators = ForceSource(np.full(4, p.torque_limit_n_m), command_kind="torque")
-        self.encoders = Encoder(np.full(4, p.encoder_resolution_rad))
-        self._measurement = Measurement(position=np.zeros(4))
-        self._q = np.zeros(4)
-        self._v = np.zeros(4)
-        self._arm_q = np.array(layout.arm_q)
-        self._arm_v = np.array(layout.arm_v)
-        self._lower, self._upper = robot.actuator_lower, robot.actuator_upper
-        self._gap_data = model.createData()
-        self._closures = [(c.joint1_id, c.joint1_placement.translation.copy(), c.joint2_id,
-                           c.joint2_placement.translation.copy()) for c in self.chain.constraints]
-
-    def reset(self, X0: np.ndarray) -> None:
-        """Rest at pose ``X0`` [m, rad]; raises WorkspaceError if it is unreachable."""
-        self.robot.check_workspace(X0)
-        Q, V = chain_state(self.robot, self.chain.model, self.layout,
-                           np.asarray(X0, float), np.zeros(4))
-        self.chain.set_state(Q, V)
-        self.actuators.reset()
-        self._sync()
-
-    def step(self, u: np.ndarray, dt_s: float) -> None:
-        """Integrate one control period with the motor torques ``u`` [N*m] held."""
-        n, h = self.chain.substeps(dt_s)
-        effort = self.actuators.substep(u, self._q, self._v, dt_s)
-        for _ in range(n):
-            self.chain.advance(effort, h)
-        self._sync()
-        check_end_stops(self.robot.actuator_names, self._q, self._lower, self._upper, "rad")
-
-    def _sync(self) -> None:
-        np.take(self.chain.q, self._arm_q, out=self._q)
-        np.take(self.chain.v, self._arm_v, out=self._v)
-
-    def measure(self) -> Measurement:
-        """Encoder angles of q1..q4 [rad] (no velocity: the drives report positions only)."""
-        self._measurement.position = self.encoders.read(self._q)
-        return self._measurement
-
-    def task_pose(self) -> np.ndarray:
-        """Plate pose (x, y, z, theta_z) [m, rad] from the tree state."""
-        q, lo, up = self.chain.q, self.layout.lower_q, self.layout.upper_q
-        return np.array([q[lo], q[lo + 1], q[lo + 2],
-                         (q[up] - self.robot.params.plate_separation_m) / self.robot.k])
-
-    def truth(self) -> Truth:
-        """Plate pose and velocity, actuator state, applied torques [N*m] and closure gap."""
-        v, lo, up = self.chain.v, self.layout.lower_v, self.layout.upper_v
-        return Truth(
-            task_position=self.task_pose(),
-            task_velocity=np.array([v[lo], v[lo + 1], v[lo + 2], v[up] / self.robot.k]),
-            actuator_position=self._q.copy(),
-            actuator_velocity=self._v.copy(),
-            actuator_effort=self.actuators._effort.copy(),
-            loop_closure_gap_m=self.loop_closure_gap(),
-        )
-
-    def loop_closure_gap(self) -> float:
-        """Largest distance between the two points of any loop closure [m].
-
-        The same quantity as ClosedChain.loop_closure_gap, with fewer temporary objects (it is
-        evaluated every step).
-        """
-        pin.forwardKinematics(self.chain.model, self._gap_data, self.chain.q)
-        placements = self._gap_data.oMi
-        worst = 0.0
-        for joint1, point1, joint2, point2 in self._closures:
-            d = placements[joint1].act(point1) - placements[joint2].act(point2)
-            worst = max(worst, math.sqrt(float(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])))
-        return worst

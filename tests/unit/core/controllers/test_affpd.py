@@ -18,6 +18,7 @@ from pkm_ros.core.simulate import simulate
 from pkm_ros.core.types import Measurement, Reference
 
 ROBOT = load_robot("veloce")
+COUNT = 2.0 * math.pi / 20480000.0  # one count of the 5000 x 4096 encoder [rad]
 TS = 1e-4
 K = [100.0, 100.0, 5.0e4, 0.5, 0.51, 100.0]
 GAINS = {"kp": 8000.0, "kd": 100.0, "adaptation_gain": K}
@@ -213,7 +214,7 @@ def test_bad_adaptation_filter_cutoffs_are_refused() -> None:
 def _drive(controller, steps: int = 40) -> list[np.ndarray]:
     """Feed ``steps`` encoder samples that wander +-1 count around the reference; estimates."""
     rng = np.random.default_rng(4)
-    count = ROBOT.params.encoder_resolution_rad
+    count = COUNT
     out = []
     for k in range(steps):
         ref = reference(k * TS)
@@ -229,7 +230,7 @@ def test_without_the_filter_the_law_is_eq_11_exactly() -> None:
         controller = build_controller("affpd", ROBOT, gains, TS)
         assert "adaptation_filter_hz" not in type(controller).config_to_mapping(controller.config)
         rng = np.random.default_rng(4)
-        count = ROBOT.params.encoder_resolution_rad
+        count = COUNT
         phi = ROBOT.paper_parameters.vector()
         previous = None
         for k in range(40):

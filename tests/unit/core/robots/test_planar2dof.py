@@ -9,6 +9,7 @@ from numpy.testing import assert_allclose
 from support import robot_yaml
 
 from pkm_ros.core.errors import ConfigError, EndStopError, WorkspaceError
+from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.robots import load_robot, robot_from_dict
 
 ROBOT = load_robot("planar2dof")
@@ -90,7 +91,7 @@ def test_paper_model_matches_pinocchio_inverse_dynamics() -> None:
 
 def test_chain_state_satisfies_the_loop_closures() -> None:
     """The analytic passive angles close both loops in the Pinocchio model (gap < 1e-12 m)."""
-    plant = ROBOT.build_plant()
+    plant = build_plant(ROBOT)
     for q in grid()[::5]:
         Q, V = ROBOT.chain_state(q, np.zeros(2))
         plant.chain.set_state(Q, V)
@@ -99,7 +100,7 @@ def test_chain_state_satisfies_the_loop_closures() -> None:
 
 def test_loop_closure_gap_stays_below_a_nanometre_during_forced_motion() -> None:
     """Under varying motor forces for 0.2 s at 2 kHz the loop-closure gap stays < 1e-9 m."""
-    plant = ROBOT.build_plant()
+    plant = build_plant(ROBOT)
     plant.reset(START)
     worst = 0.0
     for k in range(400):
@@ -110,7 +111,7 @@ def test_loop_closure_gap_stays_below_a_nanometre_during_forced_motion() -> None
 
 def test_plant_reports_an_end_stop_instead_of_passing_it() -> None:
     """A constant push drives d1 into its stroke limit and the plant raises EndStopError."""
-    plant = ROBOT.build_plant()
+    plant = build_plant(ROBOT)
     plant.reset(START)
     with pytest.raises(EndStopError, match="d1 hit its end stop"):
         for _ in range(2000):
@@ -119,7 +120,7 @@ def test_plant_reports_an_end_stop_instead_of_passing_it() -> None:
 
 def test_encoder_quantizes_to_two_tenths_of_a_micrometre() -> None:
     """Encoder readings are whole multiples of 0.2 um."""
-    plant = ROBOT.build_plant()
+    plant = build_plant(ROBOT)
     plant.reset(START)
     plant.step(np.array([1.0, -1.0]), 5e-4)
     counts = plant.measure().position / 2e-7

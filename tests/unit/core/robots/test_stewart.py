@@ -11,13 +11,10 @@ from numpy.testing import assert_allclose
 from support import robot_yaml
 
 from pkm_ros.core.errors import ConfigError, WorkspaceError
+from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.robots import load_robot, robot_from_dict
-from pkm_ros.core.robots.stewart import (
-    TASK_NAMES,
-    euler_rate_matrix,
-    euler_zyx,
-    rotation_zyx,
-)
+from pkm_ros.core.robots.stewart import TASK_NAMES
+from pkm_ros.core.robots.stewart_geometry import euler_rate_matrix, euler_zyx, rotation_zyx
 
 ROBOT = load_robot("stewart")
 LIMITS = ROBOT.workspace_limits
@@ -168,13 +165,12 @@ def test_nan_pose_is_refused() -> None:
         ROBOT.ik(np.array([0.0, 0.0, np.nan, 0.0, 0.0, 0.0]))
 
 
-def test_reflected_inertia_and_force_constant_by_hand() -> None:
-    """m_r = k^2 J + (2 pi/Lbs)^2 J_screw = 470.58 kg, force constant Kt k = 588.1 N/A."""
-    p = ROBOT.params
-    assert_allclose(p.reflected_leg_mass_kg,
+def test_reflected_inertia_and_transmission_by_hand() -> None:
+    """m_r = k^2 J + (2 pi/Lbs)^2 J_screw = 470.58 kg, and the mechanism's actuator ratio is
+    k = 2 pi gamma / Lbs."""
+    assert_allclose(ROBOT.params.reflected_leg_mass_kg,
                     K ** 2 * 1.85e-7 + (2 * math.pi / 0.002) ** 2 * 3.2e-7, rtol=1e-12)
-    assert_allclose(p.force_constant_n_per_a, 0.0117 * K, rtol=1e-12)
-
+    assert_allclose(ROBOT.mechanism().actuator_ratio, K, rtol=1e-12)
 
 
 def test_wrong_unit_is_refused() -> None:
@@ -188,9 +184,13 @@ def test_wrong_unit_is_refused() -> None:
 def test_missing_source_is_refused() -> None:
     """Every physical parameter needs a source."""
     data = robot_yaml("stewart")
-    data["parameters"]["Kt"]["source"] = " "
-    with pytest.raises(ConfigError, match=r"Kt\.source"):
+    data["parameters"]["mp"]["source"] = " "
+    with pytest.raises(ConfigError, match=r"mp\.source"):
         robot_from_dict(data, "stewart")
+    data = robot_yaml("stewart")
+    data["plant"]["actuators"]["torque_constant"]["source"] = " "
+    with pytest.raises(ConfigError, match=r"torque_constant\.source"):
+        build_plant(robot_from_dict(data, "stewart"))
 
 
 def test_stroke_shorter_than_the_actuator_body_is_refused() -> None:
@@ -202,8 +202,8 @@ def test_stroke_shorter_than_the_actuator_body_is_refused() -> None:
 
 
 def test_unstable_baumgarte_gains_are_refused() -> None:
-    """Plant Baumgarte gains unstable at the substep are refused."""
+    """Plant Baumgarte gains unstable at the substep are refused when the plant is built."""
     data = robot_yaml("stewart")
-    data["plant"]["baumgarte_kp"] = 1e9
+    data["plant"]["integrator"]["baumgarte_kp"] = 1e9
     with pytest.raises(ConfigError, match="Baumgarte"):
-        robot_from_dict(data, "stewart")
+        build_plant(robot_from_dict(data, "stewart"))

@@ -1,4 +1,4 @@
-"""Pinocchio closed-chain plant of the seed 000 Stewart platform."""
+"""Pinocchio closed chain of the seed 000 Stewart platform and its plant."""
 
 from __future__ import annotations
 
@@ -11,9 +11,10 @@ from numpy.testing import assert_allclose
 from support import robot_yaml
 
 from pkm_ros.core.errors import EndStopError, WorkspaceError
+from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.plant.closed_chain import ClosedChain, IntegratorConfig
-from pkm_ros.core.plant.stewart_plant import StewartModel, platform_pose
 from pkm_ros.core.robots import load_robot, robot_from_dict
+from pkm_ros.core.robots.stewart_chain import StewartModel, platform_pose
 
 ROBOT = load_robot("stewart")
 RNG = np.random.default_rng(7)
@@ -40,14 +41,15 @@ def test_pinocchio_dynamics_match_the_virtual_power_model(motor_inertia: bool) -
     agree to round-off, with and without the 470 kg reflected rotor mass on the legs.
     """
     structure = StewartModel(ROBOT, include_motor_inertia=motor_inertia)
-    chain = ClosedChain(structure.model, structure.constraints, structure.leg_v,
+    chain = ClosedChain(structure.model, structure.constraints,
                         IntegratorConfig(baumgarte_kp=0.0, baumgarte_kd=0.0))
     for _ in range(5):
         X, twist = random_state()
         forces = RNG.normal(size=6) * 30.0 + 5.0
         Q, V = structure.state(X, twist)
-        chain.set_state(Q, V)
-        a = chain.acceleration(forces)
+        tau = np.zeros(structure.model.nv)
+        tau[structure.leg_v] = forces
+        a = chain.acceleration(Q, V, tau)
         twist_dot = platform_acceleration(Q, V, a)
         recovered = ROBOT.platform_inverse_dynamics(X, twist, twist_dot,
                                                     include_motor_inertia=motor_inertia)
@@ -56,12 +58,15 @@ def test_pinocchio_dynamics_match_the_virtual_power_model(motor_inertia: bool) -
 
 def test_static_leg_forces_hold_the_platform_still() -> None:
     """The model's static forces at rest give zero acceleration in the Pinocchio plant."""
-    plant = ROBOT.build_plant()
+    plant = build_plant(ROBOT)
     X = np.array([0.01, -0.005, 0.008, 0.05, -0.03, 0.1])
     plant.reset(X)
     forces = ROBOT.platform_inverse_dynamics(X, np.zeros(6), np.zeros(6))
+    tau = np.zeros(24)
+    tau[StewartModel(ROBOT).leg_v] = forces
     # atol 1e-7 g: the proximal regularisation (mu = 1e-8) of the constraint solver
-    assert_allclose(plant.chain.acceleration(forces), np.zeros(24), atol=1e-6)
+    assert_allclose(plant.chain.acceleration(plant.chain.q, plant.chain.v, tau), np.zeros(24),
+                    atol=1e-6)
     assert np.all(forces > 0.0)  # every leg carries part of the weight
 
 
@@ -94,7 +99,7 @@ def test_armature_is_the_reflected_rotor_and_screw_inertia() -> None:
 
 def test_reset_truth_and_measurement() -> None:
     """After reset the truth pose is X0 at rest, the encoders read IK(X0) to one count."""
-    plant = ROBOT.build_plant()
+    plant = build_plant(ROBOT)
     X0 = np.array([0.015, 0.0, -0.01, 0.0, 0.08, -0.2])
     plant.reset(X0)
     truth = plant.truth()
@@ -110,25 +115,29 @@ def test_reset_truth_and_measurement() -> None:
     assert measurement.velocity is None
 
 
-def test_vectorised_gap_equals_the_closed_chain_gap() -> None:
-    """The plant's loop-closure gap equals ClosedChain.loop_closure_gap on a perturbed state."""
-    plant = ROBOT.build_plant()
+def test_reported_rates_and_currents_of_the_truth() -> None:
+    """Truth gives motor angles and rates k (l - l_home), k l_dot and the six motor currents."""
+    plant = build_plant(ROBOT)
     plant.reset(np.zeros(6))
-    plant.chain.q = plant.chain.q + RNG.normal(size=25) * 1e-6
-    plant._sync()
-    assert_allclose(plant.loop_closure_gap(), plant.chain.loop_closure_gap(), rtol=1e-9)
+    for _ in range(20):
+        plant.step(np.full(6, 2.0), 1e-4)
+    truth = plant.truth()
+    assert_allclose(truth.actuator_position, ROBOT.ik(truth.task_position), atol=1e-9)
+    assert_allclose(truth.motor_current, plant.measure().current, rtol=0)
+    assert truth.internal_force.shape == (18,) and np.all(truth.motor_current > 0.0)
 
 
 def test_truth_velocity_is_the_euler_rate_of_the_pose() -> None:
     """truth().task_velocity equals the finite difference of truth().task_position."""
-    plant = ROBOT.build_plant()
+    plant = build_plant(ROBOT)
     X, twist = random_state()
-    Q, V = plant.structure.state(X, twist)
+    structure = StewartModel(ROBOT)
+    Q, V = structure.state(X, twist)
     plant.chain.set_state(Q, V)
     X_dot = plant.truth().task_velocity
     h = 1e-7
-    ahead = pin.integrate(plant.structure.model, Q, h * V)
-    behind = pin.integrate(plant.structure.model, Q, -h * V)
+    ahead = pin.integrate(structure.model, Q, h * V)
+    behind = pin.integrate(structure.model, Q, -h * V)
     numeric = (platform_pose(ahead, ROBOT.params.height_m)[0]
                - platform_pose(behind, ROBOT.params.height_m)[0]) / (2 * h)
     assert_allclose(X_dot, numeric, rtol=1e-6, atol=1e-9)
@@ -137,12 +146,12 @@ def test_truth_velocity_is_the_euler_rate_of_the_pose() -> None:
 def test_reset_outside_the_workspace_is_refused() -> None:
     """A start pose past the yaw limit raises WorkspaceError."""
     with pytest.raises(WorkspaceError, match="yaw"):
-        ROBOT.build_plant().reset(np.array([0, 0, 0, 0, 0, 0.4]))
+        build_plant(ROBOT).reset(np.array([0, 0, 0, 0, 0, 0.4]))
 
 
 def test_zero_voltage_lets_the_platform_sink_under_back_emf_braking() -> None:
     """With 0 V the platform sinks, and the shorted windings generate a braking current."""
-    plant = ROBOT.build_plant()
+    plant = build_plant(ROBOT)
     plant.reset(np.zeros(6))
     for _ in range(300):
         plant.step(np.zeros(6), 1e-4)
@@ -157,7 +166,7 @@ def test_leg_past_its_stroke_raises_end_stop() -> None:
     """With a 10 mm stroke, 48 V on every motor drives the legs into their end stops."""
     data = robot_yaml("stewart")
     data["parameters"]["half_stroke"]["value"] = 0.01
-    plant = robot_from_dict(data, "stewart").build_plant()
+    plant = build_plant(robot_from_dict(data, "stewart"))
     plant.reset(np.zeros(6))
     with pytest.raises(EndStopError, match="end stop"):
         for _ in range(5000):

@@ -13,13 +13,15 @@ from support import robot_yaml
 
 from pkm_ros.core.errors import ConfigError, EndStopError, WorkspaceError
 from pkm_ros.core.experiment import load_experiment
-from pkm_ros.core.plant.veloce_plant import build_pinocchio, chain_state
+from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.robots import load_robot, robot_from_dict
 from pkm_ros.core.robots.veloce import Payload
+from pkm_ros.core.robots.veloce_chain import VeloceLayout, build_pinocchio, chain_state
 from pkm_ros.core.simulate import build_run, simulate
 
 ROBOT = load_robot("veloce")
 HOME = np.array([0.0, 0.0, -0.70, 0.0])
+LAYOUT = build_pinocchio(ROBOT, ROBOT.payload)[2]  # the plant's tree has the same indices
 RNG_SCALE = np.array([0.12, 0.12, 0.06, 0.6])  # half-extent of the sampled working volume
 
 
@@ -203,39 +205,48 @@ def test_payload_term_equals_pinocchio_with_the_payload_on_the_tool() -> None:
         assert_allclose(a[layout.arm_v], q_ddot, rtol=1e-10, atol=1e-10)
 
 
+def arm_torque(layout: VeloceLayout, torque: np.ndarray, nv: int) -> np.ndarray:
+    """The generalized force of motor torques on the four arm joints."""
+    tau = np.zeros(nv)
+    tau[layout.arm_v] = torque
+    return tau
+
+
 def test_gravity_model_holds_the_full_inertia_plant_still() -> None:
     """G(q) holds the true (uniform-bar) plant at rest: gravity depends only on the masses."""
-    plant = ROBOT.build_plant()
-    chain = plant.chain
+    plant = build_plant(ROBOT)
+    chain, layout = plant.chain, LAYOUT
     for X in working_grid()[::10]:
-        Q, V = chain_state(ROBOT, chain.model, plant.layout, X, np.zeros(4))
-        chain.set_state(Q, V)
-        a = chain.acceleration(ROBOT.gravity(ROBOT.ik(X)))
+        Q, V = chain_state(ROBOT, chain.model, layout, X, np.zeros(4))
+        a = chain.acceleration(Q, V, arm_torque(layout, ROBOT.gravity(ROBOT.ik(X)), 16))
         assert_allclose(a, 0.0, atol=1e-7)
 
 
 def test_full_forearm_inertia_makes_the_model_honestly_imperfect() -> None:
     """With uniform bars (m l^2/12) the plant's response to the model torque deviates visibly."""
-    plant = ROBOT.build_plant()
+    plant = build_plant(ROBOT)
     X, X_dot, X_ddot = random_states(1, 10)[0]
     q, q_dot, q_ddot = ROBOT.joint_reference(X, X_dot, X_ddot)
-    Q, V = chain_state(ROBOT, plant.chain.model, plant.layout, X, X_dot)
-    plant.chain.set_state(Q, V)
-    a = plant.chain.acceleration(ROBOT.inverse_dynamics(q, q_dot, q_ddot))
-    deviation = np.abs(a[plant.layout.arm_v] - q_ddot)
+    Q, V = chain_state(ROBOT, plant.chain.model, LAYOUT, X, X_dot)
+    tau = arm_torque(LAYOUT, ROBOT.inverse_dynamics(q, q_dot, q_ddot), 16)
+    a = plant.chain.acceleration(Q, V, tau)
+    deviation = np.abs(a[LAYOUT.arm_v] - q_ddot)
     assert 1e-3 * np.abs(q_ddot).max() < deviation.max() < 0.5 * np.abs(q_ddot).max()
 
 
 # -- plant ---------------------------------------------------------------------------------------
 def test_chain_state_closes_every_loop_with_consistent_velocities() -> None:
-    """The analytic tree state closes the four loops (gap < 1e-12 m) with J_c V = 0."""
-    plant = ROBOT.build_plant()
+    """The analytic tree state closes the four loops (gap < 1e-12 m) with J_c V = 0, and the
+    mechanism reads the task state back."""
+    plant = build_plant(ROBOT)
     model, data = plant.chain.model, plant.chain.model.createData()
     for X, X_dot, _ in random_states(5, 11):
-        Q, V = chain_state(ROBOT, model, plant.layout, X, X_dot)
+        Q, V = chain_state(ROBOT, model, LAYOUT, X, X_dot)
         plant.chain.set_state(Q, V)
-        assert plant.loop_closure_gap() < 1e-12
-        assert_allclose(plant.task_pose(), X, atol=1e-14)
+        assert plant.chain.loop_closure_gap() < 1e-12
+        X_back, X_dot_back = plant.mechanism.task_from_state(Q, V)
+        assert_allclose(X_back, X, atol=1e-14)
+        assert_allclose(X_dot_back, X_dot, atol=1e-12)
         pin.computeJointJacobians(model, data, Q)
         for cm, cd in zip(plant.chain.constraints, plant.chain.constraint_datas):
             cm.calc(model, data, cd)
@@ -246,46 +257,46 @@ def test_chain_state_closes_every_loop_with_consistent_velocities() -> None:
 
 def test_torque_is_saturated_at_the_motor_peak() -> None:
     """Commands beyond 127 N*m are applied as exactly +-127 N*m."""
-    plant = ROBOT.build_plant()
+    plant = build_plant(ROBOT)
     plant.reset(HOME)
     plant.step(np.array([500.0, -500.0, 20.0, -127.5]), 1e-4)
     assert_allclose(plant.truth().actuator_effort, [127.0, -127.0, 20.0, -127.0])
 
 
 def test_encoder_reports_whole_counts() -> None:
-    """Encoder readings are whole multiples of 2 pi / counts_per_rev."""
-    plant = ROBOT.build_plant()
+    """Encoder readings are whole multiples of 2 pi / 20480000 rad (5000 periods x 4096)."""
+    plant = build_plant(ROBOT)
+    count = 2.0 * np.pi / 20480000.0
+    assert_allclose(plant.parts.encoder.resolution, count, rtol=1e-15)
     plant.reset(np.array([0.03, -0.02, -0.68, 0.1]))
     plant.step(np.array([1.0, -1.0, 0.5, 0.2]), 1e-4)
-    counts = plant.measure().position / ROBOT.params.encoder_resolution_rad
+    counts = plant.measure().position / count
     assert_allclose(counts, np.round(counts), atol=1e-6)
     assert_allclose(plant.measure().position, plant.truth().actuator_position,
-                    atol=0.5 * ROBOT.params.encoder_resolution_rad + 1e-15)
+                    atol=0.5 * count + 1e-15)
 
 
 def test_plant_reports_an_end_stop_instead_of_passing_it() -> None:
     """Unpowered, the arms fall under gravity until one hits its end stop (EndStopError)."""
-    plant = ROBOT.build_plant()
+    plant = build_plant(ROBOT)
     plant.reset(HOME)
     with pytest.raises(EndStopError, match=r"q\d hit its end stop"):
         for _ in range(20000):
             plant.step(np.zeros(4), 1e-4)
 
 
-def test_payload_can_be_set_through_the_plant_config() -> None:
-    """build_plant({'payload_mass_kg': 1}) adds 1 kg: G then needs the m_load term to hold it."""
-    plant = ROBOT.build_plant({"payload_mass_kg": 1.0})
-    assert plant.payload.mass_kg == 1.0
-    Q, V = chain_state(ROBOT, plant.chain.model, plant.layout, HOME, np.zeros(4))
-    plant.chain.set_state(Q, V)
+def test_payload_robot_carries_the_payload_in_its_plant() -> None:
+    """veloce_payload_1kg's plant holds 1 kg more: G then needs the m_load term to hold it."""
+    robot = load_robot("veloce_payload_1kg")
+    plant = build_plant(robot)
+    Q, V = chain_state(robot, plant.chain.model, LAYOUT, HOME, np.zeros(4))
     phi = ROBOT.paper_parameters.vector()
     phi[5] = 1.0
     q = ROBOT.ik(HOME)
-    assert_allclose(plant.chain.acceleration(ROBOT.gravity(q, phi=phi)), 0.0, atol=1e-7)
-    assert np.abs(plant.chain.acceleration(ROBOT.gravity(q))).max() > 1.0
-    with pytest.raises(ConfigError, match="payload mass"):
-        ROBOT.build_plant({"payload_mass_kg": -1.0})
-    assert load_robot("veloce_payload_1kg").build_plant().payload.mass_kg == 1.0
+    assert_allclose(plant.chain.acceleration(Q, V, arm_torque(LAYOUT, ROBOT.gravity(q, phi=phi),
+                                                               16)), 0.0, atol=1e-7)
+    assert np.abs(plant.chain.acceleration(Q, V, arm_torque(LAYOUT, ROBOT.gravity(q), 16))
+                  ).max() > 1.0
 
 
 def test_short_closed_loop_run_keeps_the_gap_and_the_torque_limit() -> None:
@@ -305,7 +316,7 @@ def test_pick_and_place_cycle_respects_the_motor_speed() -> None:
     run = build_run(dataclasses.replace(experiment, duration_s=1e-3))
     peak = max(np.max(np.abs(run.trajectory.sample(t).velocity))
                for t in np.arange(0.0, run.trajectory.duration_s, 1e-3))
-    assert 1.0 < peak < ROBOT.params.speed_limit_rad_s
+    assert 1.0 < peak < ROBOT.plant_section["ratings"]["speed"]["value"]
 
 
 # -- configuration -------------------------------------------------------------------------------

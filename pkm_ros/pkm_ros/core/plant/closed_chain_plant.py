@@ -1,0 +1,313 @@
+"""One plant for every robot: a `Mechanism` (Pinocchio closed chain) plus the parts its YAML
+declares (actuators, friction, sensors, ratings, environment).
+
+Each control period [t_k, t_k+1) holds the command (zero-order hold) and is split into equal
+substeps h <= ``max_substep_s``. Each substep is a symmetric (Strang) split:
+    1. parts with exact sub-models advance over h/2 with the joint velocity held
+       (DC motor currents, friction bristles);
+    2. the multibody state advances over h by the explicit midpoint rule
+       (`ClosedChain.step`) with those parts' outputs held; the generalized force at each
+       stage is the actuator effort + friction + J^T w of every environment wrench;
+    3. the same parts advance over h/2 again with the new velocity.
+The split and the midpoint rule are both second order, so the plant is. Ratings are checked
+once per period, end stops after it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from pkm_ros.core.errors import ConfigError
+from pkm_ros.core.mechanism import Mechanism
+from pkm_ros.core.plant.actuators import ActuatorBank, ActuatorGroup
+from pkm_ros.core.plant.base import Plant, check_end_stops
+from pkm_ros.core.plant.closed_chain import ClosedChain, IntegratorConfig, rk2_amplification
+from pkm_ros.core.plant.force_sensor import WRENCH_AXES, JointWrenchSensors
+from pkm_ros.core.plant.friction import LuGreFriction
+from pkm_ros.core.plant.ratings import RatingsMonitor
+from pkm_ros.core.plant.sensors import DriveSignal, Encoder
+from pkm_ros.core.types import Measurement, Truth
+
+JOINT_UNITS = {"prismatic": "m", "revolute": "rad"}
+
+
+@dataclass
+class PlantParts:
+    """The parts a robot YAML's ``plant`` section declares, built.
+
+    Attributes:
+        actuators: Actuator groups covering every actuator once.
+        encoder: Position sensor of the actuator coordinates.
+        drive_velocity: The drives' velocity measurement, if they give one.
+        drive_current: The drives' current measurement, if they give one.
+        friction: Friction on the actuated joints, if modelled.
+        ratings: Rating monitor, if the YAML rates the actuators.
+        wrenches: External wrenches: (frame name, axes ``world``/``local``, source with
+            ``wrench(t_s) -> (6,)``).
+        force_sensors: (sensor name, joint name) of each force/torque sensor.
+    """
+
+    actuators: list[ActuatorGroup]
+    encoder: Encoder
+    drive_velocity: DriveSignal | None = None
+    drive_current: DriveSignal | None = None
+    friction: LuGreFriction | None = None
+    ratings: RatingsMonitor | None = None
+    wrenches: list[tuple[str, str, Any]] = field(default_factory=list)
+    force_sensors: list[tuple[str, str]] = field(default_factory=list)
+
+
+class _AppliedWrench:
+    """An external wrench on a frame, mapped to joint torques as J^T w."""
+
+    def __init__(self, model: pin.Model, frame: str, axes: str, source: Any) -> None:
+        if not model.existFrame(frame):
+            known = ", ".join(f.name for f in model.frames[1:])
+            raise ConfigError(f"plant.environment.wrenches: the model has no frame {frame!r} "
+                              f"(frames: {known})")
+        self.model = model
+        self.data = model.createData()
+        self.frame_id = model.getFrameId(frame)
+        self.joint_id = model.frames[self.frame_id].parentJoint
+        self.axes = axes
+        self.reference = pin.LOCAL_WORLD_ALIGNED if axes == "world" else pin.LOCAL
+        self.source = source
+        self.wrench = np.zeros(6)
+
+    def add_to(self, t_s: float, q: np.ndarray, tau: np.ndarray) -> None:
+        """tau += J(q)^T w(t) with the frame Jacobian in the wrench's axes."""
+        np.copyto(self.wrench, self.source.wrench(t_s))
+        jacobian = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id,
+                                            self.reference)
+        tau += jacobian.T @ self.wrench
+
+    def joint_force(self, data: pin.Data) -> pin.Force:
+        """The last wrench as a force on its parent joint, in that joint's frame (``data``
+        holds the forward kinematics at the present configuration)."""
+        frame = self.model.frames[self.frame_id]
+        oMf = data.oMi[self.joint_id] * frame.placement
+        at_origin = oMf if self.axes == "local" else pin.SE3(np.eye(3), oMf.translation)
+        return (data.oMi[self.joint_id].inverse() * at_origin).act(pin.Force(self.wrench))
+
+
+class ClosedChainPlant(Plant):
+    """A robot's closed chain with its actuators, sensors, friction, ratings and environment.
+
+    End stops: a joint leaving [joint_lower, joint_upper] raises EndStopError (the run stops
+    with that event); under a ``stop`` ratings policy a rating exceeded raises RatingError.
+    """
+
+    def __init__(self, mechanism: Mechanism, parts: PlantParts,
+                 integrator: IntegratorConfig) -> None:
+        model = mechanism.model
+        self.mechanism = mechanism
+        self.parts = parts
+        self.n_actuators = n = len(mechanism.actuator_names)
+        self.chain = ClosedChain(model, mechanism.constraints, integrator)
+        ids = mechanism.joint_ids()
+        self._q_index = np.array([model.joints[j].idx_q for j in ids])
+        self._v_index = np.array([model.joints[j].idx_v for j in ids])
+        self._joint_units = tuple(JOINT_UNITS[k] for k in mechanism.joint_kinds())
+        self.actuators = ActuatorBank(parts.actuators, n)
+        self.command_kind = self.actuators.command_kind
+        self.motor_current_names = mechanism.actuator_names \
+            if self.actuators.current is not None else ()
+        self.internal_force_names = tuple(
+            f"closure{i}_{axis}" for i, c in enumerate(self.chain.constraints)
+            for axis in WRENCH_AXES[:c.residualSize()])
+        self._wrenches = [_AppliedWrench(model, frame, axes, source)
+                          for frame, axes, source in parts.wrenches]
+        self.environment_wrench_names = tuple(
+            f"{frame}{i}_{axis}" for i, (frame, _, _) in enumerate(parts.wrenches)
+            for axis in WRENCH_AXES)
+        self.sensors = JointWrenchSensors(model, parts.force_sensors, mechanism.constraints) \
+            if parts.force_sensors else None
+        self.sensor_wrench_names = tuple(
+            f"{name}_{axis}" for name, _ in parts.force_sensors for axis in WRENCH_AXES)
+        self._ratio = np.asarray(mechanism.actuator_ratio, dtype=float)
+        self._home = np.asarray(mechanism.joint_home, dtype=float)
+        self._joint_q = np.zeros(n)
+        self._joint_v = np.zeros(n)
+        self._stage_v = np.zeros(n)
+        self._applied = np.zeros(n)
+        self._actuator_q = np.zeros(n)
+        self._actuator_v = np.zeros(n)
+        self._measurement = Measurement(
+            position=np.zeros(n),
+            velocity=np.zeros(n) if parts.drive_velocity else None,
+            current=np.zeros(n) if parts.drive_current else None,
+            wrench=np.zeros(6 * len(parts.force_sensors)) if parts.force_sensors else None)
+        if parts.drive_current is not None and self.actuators.current is None:
+            raise ConfigError("plant.sensors.drive_current: the actuators have no motor "
+                              "current to measure (only dc_motor_ball_screw has electrics)")
+        self._exact_parts = self.actuators.current is not None or parts.friction is not None
+        self._stage_dependent = parts.friction is not None or bool(self._wrenches)
+        self._time_s = 0.0
+        self._events: list[str] = []
+
+    # -- state ----------------------------------------------------------------------------------
+    def reset(self, X0: np.ndarray) -> None:
+        """Rest at task pose ``X0``; raises WorkspaceError if the robot cannot take it, and
+        ConfigError if a part's stiff mode is unstable at the substep."""
+        self.mechanism.check_pose(X0)
+        X0 = np.asarray(X0, dtype=float)
+        q, v = self.mechanism.state_from_task(X0, np.zeros_like(X0))
+        self.chain.set_state(q, v)
+        self.actuators.reset()
+        self.parts.encoder.reset()
+        for part in (self.parts.friction, self.parts.ratings, self.parts.drive_velocity,
+                     self.parts.drive_current):
+            if part is not None:
+                part.reset()
+        self._applied[:] = 0.0
+        self.chain.tau[:] = 0.0
+        self._time_s = 0.0
+        self._events.clear()
+        self._sync()
+        self._check_friction_stability()
+
+    def _sync(self) -> None:
+        np.take(self.chain.q, self._q_index, out=self._joint_q)
+        np.take(self.chain.v, self._v_index, out=self._joint_v)
+
+    def _check_friction_stability(self) -> None:
+        """Friction adds two stiff modes to the multibody step, both scaled by the joint's
+        effective inertia J (its diagonal of the constrained inverse inertia): the bristle
+        spring sqrt(sigma0 / J), which the split integrates like a Verlet step (stable for
+        w h < 2), and the damping -dF/dv / J, a real mode that RK2 needs inside |R| < 1."""
+        friction = self.parts.friction
+        if friction is None:
+            return
+        chain = self.chain
+        h = chain.config.max_substep_s
+        zero = np.zeros(chain.model.nv)
+        base = chain.acceleration(chain.q, chain.v, zero)[self._v_index].copy()
+        inertia = np.empty(self.n_actuators)
+        for i, v_index in enumerate(self._v_index):
+            unit = zero.copy()
+            unit[v_index] = 1.0
+            inertia[i] = 1.0 / (chain.acceleration(chain.q, chain.v, unit)[v_index] - base[i])
+        omega, rate = friction.stiffness_bound(inertia)
+        for i, name in enumerate(self.mechanism.actuator_names):
+            if omega[i] * h >= 2.0 or rk2_amplification(-h * rate[i]) >= 1.0:
+                raise ConfigError(
+                    f"plant.friction: {name}'s bristles (stiffness mode {omega[i]:.4g} rad/s, "
+                    f"damping mode {rate[i]:.4g} 1/s over its effective inertia "
+                    f"{inertia[i]:.4g}) are unstable at max_substep_s = {h:g} s: need "
+                    "w h < 2 and rate h < 2 (soften the bristles or shorten the substep)")
+
+    # -- integration ----------------------------------------------------------------------------
+    def _advance_exact(self, dt_s: float) -> None:
+        self.actuators.advance(self._joint_v, dt_s)
+        if self.parts.friction is not None:
+            self.parts.friction.advance(self._joint_v, dt_s)
+
+    def _force(self, t_s: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> None:
+        tau.fill(0.0)
+        tau[self._v_index] = self._applied
+        if self.parts.friction is not None:
+            np.take(v, self._v_index, out=self._stage_v)
+            tau[self._v_index] += self.parts.friction.effort(self._stage_v)
+        for wrench in self._wrenches:
+            wrench.add_to(t_s, q, tau)
+
+    def step(self, u: np.ndarray, dt_s: float) -> None:
+        """Integrate one control period with the command ``u`` held.
+
+        Raises:
+            EndStopError: An actuated joint reached an end stop (the state stays there).
+            RatingError: A rating was exceeded under the ``stop`` policy.
+        """
+        chain = self.chain
+        n, h = chain.substeps(dt_s)
+        self.actuators.latch(u)
+        half = 0.5 * h
+        t = self._time_s
+        force = self._force if self._stage_dependent else None
+        exact = self._exact_parts
+        for i in range(n):
+            if exact:
+                self._advance_exact(half)
+            np.copyto(self._applied, self.actuators.effort)
+            if force is None:
+                chain.tau[self._v_index] = self._applied
+            chain.step(t + i * h, h, force)
+            if exact:
+                self._sync()
+                self._advance_exact(half)
+        if not exact:
+            self._sync()
+        self._time_s = t + dt_s
+        ratings = self.parts.ratings
+        if ratings is not None:
+            np.multiply(self._joint_v, self._ratio, out=self._actuator_v)
+            if ratings.check(self._time_s, self._actuator_v, self.actuators.current,
+                             self.actuators.voltage):
+                self._events.append(ratings.message())
+        check_end_stops(self.mechanism.actuator_names, self._joint_q, self.mechanism.joint_lower,
+                        self.mechanism.joint_upper, self._joint_units)
+
+    # -- outputs --------------------------------------------------------------------------------
+    def _sensor_wrench(self) -> np.ndarray:
+        """The force/torque sensors' exact reading at the present state (one more constraint
+        dynamics and Newton-Euler pass, once per sample)."""
+        assert self.sensors is not None
+        chain = self.chain
+        tau = np.zeros(chain.model.nv)
+        self._force(self._time_s, chain.q, chain.v, tau)
+        a = chain.acceleration(chain.q, chain.v, tau).copy()
+        force = chain.data.lambda_c.copy()
+        pin.forwardKinematics(chain.model, self.sensors.data, chain.q)
+        external = [(w.joint_id, w.joint_force(self.sensors.data)) for w in self._wrenches]
+        return self.sensors.read(chain.q, chain.v, a, force, external)
+
+    def measure(self) -> Measurement:
+        """What the sensors give now: encoder positions in actuator units, and the drives'
+        velocity and current and the force sensors where configured (arrays reused)."""
+        parts, m = self.parts, self._measurement
+        np.subtract(self._joint_q, self._home, out=self._actuator_q)
+        self._actuator_q *= self._ratio
+        m.position = parts.encoder.read(self._actuator_q)
+        if parts.drive_velocity is not None and m.velocity is not None:
+            np.multiply(self._joint_v, self._ratio, out=self._actuator_v)
+            np.copyto(m.velocity, parts.drive_velocity.read(self._actuator_v))
+        if parts.drive_current is not None and m.current is not None:
+            np.copyto(m.current, parts.drive_current.read(self.actuators.current))
+        if self.sensors is not None and m.wrench is not None:
+            np.copyto(m.wrench, self._sensor_wrench())
+        return m
+
+    def truth(self) -> Truth:
+        """Exact task pose and velocity, actuator state and effort, loop-closure gap and
+        forces, motor currents, environment and sensor wrenches."""
+        chain = self.chain
+        X, X_dot = self.mechanism.task_from_state(chain.q, chain.v)
+        current = self.actuators.current
+        return Truth(
+            task_position=X,
+            task_velocity=X_dot,
+            actuator_position=self._ratio * (self._joint_q - self._home),
+            actuator_velocity=self._ratio * self._joint_v,
+            actuator_effort=self._applied.copy(),
+            loop_closure_gap_m=chain.loop_closure_gap(),
+            motor_current=current.copy() if current is not None else np.zeros(0),
+            internal_force=chain.constraint_force.copy(),
+            environment_wrench=np.concatenate([w.wrench for w in self._wrenches])
+            if self._wrenches else np.zeros(0),
+            sensor_wrench=self._sensor_wrench().copy() if self.sensors else np.zeros(0),
+        )
+
+    def summary(self) -> dict[str, str]:
+        """The ratings' end-of-run figures (steps over, peak ratio, its actuator)."""
+        if self.parts.ratings is None:
+            return {}
+        return {key: str(value) for key, value in self.parts.ratings.summary().items()}
+
+    def pop_events(self) -> list[str]:
+        """Ratings first exceeded under the ``warn`` policy since the last call."""
+        events, self._events = self._events, []
+        return events

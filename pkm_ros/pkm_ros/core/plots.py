@@ -54,3 +54,39 @@ def p2p_figure(record: RunRecord, target_X: np.ndarray, motion_end_s: float, ban
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def open_loop_figure(record: RunRecord, displacement_unit: str, displacement_scale: float,
+                     velocity_unit: str, command_unit: str, path: Path, title: str) -> None:
+    """Open-loop identification run: truth actuator displacements from the start and
+    velocities, and the command (held over each period), per actuator over time.
+
+    Args:
+        displacement_unit: Unit of the displacement axis (``um`` or ``mrad``).
+        displacement_scale: Factor from m or rad to it.
+        velocity_unit: Unit of the velocities (``m/s`` or ``rad/s``).
+        command_unit: Unit of the command (``N``, ``N m`` or ``V``).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t_ms = record.t_s * 1e3
+    fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+    for i, name in enumerate(record.actuator_names):
+        axes[0].plot(t_ms, (record.truth_q[:, i] - record.truth_q[0, i]) * displacement_scale,
+                     label=name)
+        axes[1].plot(t_ms, record.truth_q_dot[:, i], label=name)
+        axes[2].plot(t_ms, record.command[:, i], drawstyle="steps-post", label=name)
+    axes[0].set(title="actuator displacement from the start (truth)",
+                ylabel=f"[{displacement_unit}]")
+    axes[1].set(title="actuator velocity (truth)", ylabel=f"[{velocity_unit}]")
+    axes[2].set(title="command (open loop)", xlabel="t [ms]", ylabel=f"[{command_unit}]")
+    for ax in axes:
+        ax.legend()
+    fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

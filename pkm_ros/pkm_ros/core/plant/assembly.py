@@ -11,6 +11,7 @@
                                              # ({} for an exact measurement)
         force_torque: [{name, joint}]        # optional: wrench across a named joint
       friction: {...}                        # optional, core/plant/friction.py
+      transmission: {..., encoder_on: motor | joint}  # optional, core/plant/transmission.py
       ratings: {policy: warn | stop, speed?, current?, voltage?}   # optional
       environment: {wrenches: [...]}         # optional, core/plant/environment.py
 
@@ -35,8 +36,11 @@ from pkm_ros.core.plant.sensors import (
     drive_signal_from_mapping,
     encoder_from_mapping,
 )
+from pkm_ros.core.plant.transmission import CompliantTransmission, transmission_from_mapping
 
-PLANT_KEYS = ("integrator", "actuators", "sensors", "friction", "ratings", "environment")
+PLANT_KEYS = ("integrator", "actuators", "sensors", "friction", "transmission", "ratings",
+              "environment")
+TRANSMISSION_KEYS = ("motor_inertia", "stiffness", "damping", "backlash", "encoder_on")
 SENSOR_KEYS = ("encoder", "drive_velocity", "drive_current", "force_torque")
 EFFORT_UNITS = {"m": "N", "rad": "N*m"}
 SPEED_UNITS = {"m": "m/s", "rad": "rad/s"}
@@ -106,6 +110,17 @@ def build_parts(mechanism: Mechanism, section: dict[str, Any], where: str) -> Pl
         parts.friction = LuGreFriction(friction_from_mapping(
             _mapping(section, "friction", where), f"{where}.friction", n, EFFORT_UNITS[unit],
             SPEED_UNITS[unit], unit))
+    if "transmission" in section:
+        data = _mapping(section, "transmission", where)
+        _known(data, TRANSMISSION_KEYS, f"{where}.transmission")
+        side = data.get("encoder_on", "motor")
+        if side not in ("motor", "joint"):
+            raise ConfigError(f"{where}.transmission.encoder_on: expected motor or joint, got "
+                              f"{side!r}")
+        unit = _uniform(joint_units, "a transmission", f"{where}.transmission")
+        parts.transmission = CompliantTransmission(transmission_from_mapping(
+            data, f"{where}.transmission", n, unit))
+        parts.encoder_on_motor = side == "motor"
     if "ratings" in section:
         parts.ratings = RatingsMonitor(
             ratings_from_mapping(_mapping(section, "ratings", where), f"{where}.ratings", n,

@@ -9,12 +9,16 @@ substeps h <= ``max_substep_s``. Each substep is a symmetric (Strang) split:
        (`ClosedChain.step`) with those parts' outputs held; the generalized force at each
        stage is the actuator effort + friction + J^T w of every environment wrench;
     3. the same parts advance over h/2 again with the new velocity.
+A compliant transmission adds a motor side (qm, vm) per actuator: the actuator drives it,
+J_m vm' = effort - F, and the joint receives the transmission effort F(qm - q, vm - v)
+instead; (qm, vm) takes the same midpoint stages as (q, v).
 The split and the midpoint rule are both second order, so the plant is. Ratings are checked
 once per period, end stops after it.
 """
 
 from __future__ import annotations
 
+import cmath
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -30,6 +34,7 @@ from pkm_ros.core.plant.force_sensor import WRENCH_AXES, JointWrenchSensors
 from pkm_ros.core.plant.friction import LuGreFriction
 from pkm_ros.core.plant.ratings import RatingsMonitor
 from pkm_ros.core.plant.sensors import DriveSignal, Encoder
+from pkm_ros.core.plant.transmission import CompliantTransmission
 from pkm_ros.core.types import Measurement, Truth
 
 JOINT_UNITS = {"prismatic": "m", "revolute": "rad"}
@@ -45,6 +50,10 @@ class PlantParts:
         drive_velocity: The drives' velocity measurement, if they give one.
         drive_current: The drives' current measurement, if they give one.
         friction: Friction on the actuated joints, if modelled.
+        transmission: Compliance (and backlash) between each motor and its joint, if
+            modelled; the actuators then drive the motor sides.
+        encoder_on_motor: With a transmission, the encoders read the motor sides (else the
+            joints).
         ratings: Rating monitor, if the YAML rates the actuators.
         wrenches: External wrenches: (frame name, axes ``world``/``local``, source with
             ``wrench(t_s) -> (6,)``).
@@ -56,6 +65,8 @@ class PlantParts:
     drive_velocity: DriveSignal | None = None
     drive_current: DriveSignal | None = None
     friction: LuGreFriction | None = None
+    transmission: CompliantTransmission | None = None
+    encoder_on_motor: bool = True
     ratings: RatingsMonitor | None = None
     wrenches: list[tuple[str, str, Any]] = field(default_factory=list)
     force_sensors: list[tuple[str, str]] = field(default_factory=list)
@@ -145,7 +156,15 @@ class ClosedChainPlant(Plant):
             raise ConfigError("plant.sensors.drive_current: the actuators have no motor "
                               "current to measure (only dc_motor_ball_screw has electrics)")
         self._exact_parts = self.actuators.current is not None or parts.friction is not None
-        self._stage_dependent = parts.friction is not None or bool(self._wrenches)
+        self._stage_dependent = (parts.friction is not None or parts.transmission is not None
+                                 or bool(self._wrenches))
+        # motor side of a compliant transmission: state, midpoint state, accelerations
+        self._motor_q, self._motor_v = np.zeros(n), np.zeros(n)
+        self._motor_q_mid, self._motor_v_mid = np.zeros(n), np.zeros(n)
+        self._motor_a = np.zeros(n)
+        self._stage_q = np.zeros(n)
+        self._first_stage = True
+        self._h = 0.0
         self._time_s = 0.0
         self._events: list[str] = []
 
@@ -168,22 +187,18 @@ class ClosedChainPlant(Plant):
         self._time_s = 0.0
         self._events.clear()
         self._sync()
-        self._check_friction_stability()
+        np.copyto(self._motor_q, self._joint_q)
+        self._motor_v[:] = 0.0
+        self._check_stiff_parts()
 
     def _sync(self) -> None:
         np.take(self.chain.q, self._q_index, out=self._joint_q)
         np.take(self.chain.v, self._v_index, out=self._joint_v)
 
-    def _check_friction_stability(self) -> None:
-        """Friction adds two stiff modes to the multibody step, both scaled by the joint's
-        effective inertia J (its diagonal of the constrained inverse inertia): the bristle
-        spring sqrt(sigma0 / J), which the split integrates like a Verlet step (stable for
-        w h < 2), and the damping -dF/dv / J, a real mode that RK2 needs inside |R| < 1."""
-        friction = self.parts.friction
-        if friction is None:
-            return
+    def _effective_inertia(self) -> np.ndarray:
+        """Each actuated joint's inertia in the closed chain: 1 / its diagonal entry of the
+        constrained inverse inertia, probed with a unit effort at the present state."""
         chain = self.chain
-        h = chain.config.max_substep_s
         zero = np.zeros(chain.model.nv)
         base = chain.acceleration(chain.q, chain.v, zero)[self._v_index].copy()
         inertia = np.empty(self.n_actuators)
@@ -191,29 +206,78 @@ class ClosedChainPlant(Plant):
             unit = zero.copy()
             unit[v_index] = 1.0
             inertia[i] = 1.0 / (chain.acceleration(chain.q, chain.v, unit)[v_index] - base[i])
-        omega, rate = friction.stiffness_bound(inertia)
-        for i, name in enumerate(self.mechanism.actuator_names):
-            if omega[i] * h >= 2.0 or rk2_amplification(-h * rate[i]) >= 1.0:
-                raise ConfigError(
-                    f"plant.friction: {name}'s bristles (stiffness mode {omega[i]:.4g} rad/s, "
-                    f"damping mode {rate[i]:.4g} 1/s over its effective inertia "
-                    f"{inertia[i]:.4g}) are unstable at max_substep_s = {h:g} s: need "
-                    "w h < 2 and rate h < 2 (soften the bristles or shorten the substep)")
+        return inertia
+
+    def _check_stiff_parts(self) -> None:
+        """Refuse parts whose stiff modes the substep cannot integrate, each scaled by the
+        joint's effective inertia J: friction's bristle spring sqrt(sigma0 / J) (the split
+        integrates it like a Verlet step: w h < 2) and its damping -dF/dv / J (a real mode:
+        |R| < 1); a transmission's two-mass mode -rate/2 +- i sqrt(w^2 - rate^2/4) (|R| < 1)."""
+        parts = self.parts
+        if parts.friction is None and parts.transmission is None:
+            return
+        h = self.chain.config.max_substep_s
+        inertia = self._effective_inertia()
+        names = self.mechanism.actuator_names
+        if parts.friction is not None:
+            omega, rate = parts.friction.stiffness_bound(inertia)
+            for i, name in enumerate(names):
+                if omega[i] * h >= 2.0 or rk2_amplification(-h * rate[i]) >= 1.0:
+                    raise ConfigError(
+                        f"plant.friction: {name}'s bristles (stiffness mode {omega[i]:.4g} "
+                        f"rad/s, damping mode {rate[i]:.4g} 1/s over its effective inertia "
+                        f"{inertia[i]:.4g}) are unstable at max_substep_s = {h:g} s: need "
+                        "w h < 2 and rate h < 2 (soften the bristles or shorten the substep)")
+        if parts.transmission is not None:
+            omega, rate = parts.transmission.stiffness_bound(inertia)
+            for i, name in enumerate(names):
+                mode = -0.5 * rate[i] + cmath.sqrt(0.25 * rate[i] ** 2 - omega[i] ** 2)
+                if rk2_amplification(h * mode) >= 1.0:
+                    raise ConfigError(
+                        f"plant.transmission: {name}'s two-mass mode {mode:.4g} 1/s is "
+                        f"unstable at max_substep_s = {h:g} s (|R(h lambda)| = "
+                        f"{rk2_amplification(h * mode):.4f} >= 1): add damping, soften the "
+                        "spring or shorten the substep")
 
     # -- integration ----------------------------------------------------------------------------
     def _advance_exact(self, dt_s: float) -> None:
-        self.actuators.advance(self._joint_v, dt_s)
+        motor_v = self._motor_v if self.parts.transmission is not None else self._joint_v
+        self.actuators.advance(motor_v, dt_s)
         if self.parts.friction is not None:
             self.parts.friction.advance(self._joint_v, dt_s)
 
     def _force(self, t_s: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> None:
+        """The generalized force at a midpoint stage: called first at the substep's start,
+        then at its midpoint (`ClosedChain.step`), in that order."""
         tau.fill(0.0)
-        tau[self._v_index] = self._applied
+        np.take(v, self._v_index, out=self._stage_v)
+        transmission = self.parts.transmission
+        if transmission is None:
+            tau[self._v_index] = self._applied
+        else:
+            motor_q, motor_v = self._motor_q, self._motor_v
+            if not self._first_stage:  # the midpoint: qm + h/2 vm, vm + h/2 am
+                motor_q, motor_v = self._motor_q_mid, self._motor_v_mid
+                np.multiply(self._motor_v, 0.5 * self._h, out=motor_q)
+                motor_q += self._motor_q
+                np.multiply(self._motor_a, 0.5 * self._h, out=motor_v)
+                motor_v += self._motor_v
+            np.take(q, self._q_index, out=self._stage_q)
+            coupling = transmission.coupling(motor_q, motor_v, self._stage_q, self._stage_v)
+            tau[self._v_index] = coupling
+            np.subtract(self._applied, coupling, out=self._motor_a)
+            self._motor_a /= transmission.motor_inertia
+        self._first_stage = not self._first_stage
         if self.parts.friction is not None:
-            np.take(v, self._v_index, out=self._stage_v)
             tau[self._v_index] += self.parts.friction.effort(self._stage_v)
         for wrench in self._wrenches:
             wrench.add_to(t_s, q, tau)
+
+    def _advance_motor_sides(self) -> None:
+        """qm += h vm(mid), vm += h am(mid): the midpoint rule's last stage."""
+        h = self._h
+        self._motor_q += h * self._motor_v_mid
+        self._motor_v += h * self._motor_a
 
     def step(self, u: np.ndarray, dt_s: float) -> None:
         """Integrate one control period with the command ``u`` held.
@@ -229,13 +293,17 @@ class ClosedChainPlant(Plant):
         t = self._time_s
         force = self._force if self._stage_dependent else None
         exact = self._exact_parts
+        self._h = h
         for i in range(n):
             if exact:
                 self._advance_exact(half)
             np.copyto(self._applied, self.actuators.effort)
             if force is None:
                 chain.tau[self._v_index] = self._applied
+            self._first_stage = True
             chain.step(t + i * h, h, force)
+            if self.parts.transmission is not None:
+                self._advance_motor_sides()
             if exact:
                 self._sync()
                 self._advance_exact(half)
@@ -269,11 +337,14 @@ class ClosedChainPlant(Plant):
         """What the sensors give now: encoder positions in actuator units, and the drives'
         velocity and current and the force sensors where configured (arrays reused)."""
         parts, m = self.parts, self._measurement
-        np.subtract(self._joint_q, self._home, out=self._actuator_q)
+        on_motor = parts.transmission is not None and parts.encoder_on_motor
+        np.subtract(self._motor_q if on_motor else self._joint_q, self._home,
+                    out=self._actuator_q)
         self._actuator_q *= self._ratio
         m.position = parts.encoder.read(self._actuator_q)
         if parts.drive_velocity is not None and m.velocity is not None:
-            np.multiply(self._joint_v, self._ratio, out=self._actuator_v)
+            np.multiply(self._motor_v if on_motor else self._joint_v, self._ratio,
+                        out=self._actuator_v)
             np.copyto(m.velocity, parts.drive_velocity.read(self._actuator_v))
         if parts.drive_current is not None and m.current is not None:
             np.copyto(m.current, parts.drive_current.read(self.actuators.current))

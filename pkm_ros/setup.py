@@ -12,8 +12,9 @@ def config_files():
     entries = [(f"share/{package_name}/config",
                 [os.path.relpath(f, here) for f in sorted(glob.glob(os.path.join(
                     here, "..", "config", "*.yaml")))])]
-    for kind in ("robots", "controllers", "experiments"):
-        files = sorted(glob.glob(os.path.join(here, "..", "config", kind, "*.yaml")))
+    for kind, pattern in (("robots", "*.yaml"), ("controllers", "*.yaml"),
+                          ("experiments", "*.yaml"), ("gcode", "*.nc")):
+        files = sorted(glob.glob(os.path.join(here, "..", "config", kind, pattern)))
         if files:
             entries.append((f"share/{package_name}/config/{kind}",
                             [os.path.relpath(f, here) for f in files]))

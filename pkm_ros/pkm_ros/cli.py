@@ -2,7 +2,8 @@
 
     pkm run EXPERIMENT [--layout composed|processes] [--rate HZ] [--duration S] [--bag DIR]
                        [--storage mcap|sqlite3] [--compression none|zstd]
-                       [--metrics-json PATH] [--plot PATH]
+                       [--metrics-json PATH] [--plot PATH] [--gcode FILE.nc]
+    pkm path FILE.nc --experiment EXPERIMENT [--plot PATH] [--json PATH]
     pkm compare EXPERIMENT... [--layout composed|processes|core] [--json PATH] [--plot PATH]
     pkm bench [--json PATH] [--duration S] [--rates HZ...] [--only ENTRY...]
     pkm replay BAG [--rate R | --as-fast-as-possible] [--topics TOPIC...]
@@ -16,12 +17,19 @@ are reported as one line, before any node starts.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import sys
+import tempfile
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from pkm_ros.core.errors import PkmError
+from pkm_ros.core.errors import ConfigError, PkmError
+
+if TYPE_CHECKING:
+    from pkm_ros.core.experiment import Experiment
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -29,9 +37,15 @@ def _run(args: argparse.Namespace) -> int:
     from pkm_ros.report import print_metrics
     from pkm_ros.runner import execute
 
-    experiment = load_experiment(args.experiment).with_overrides(args.rate, args.duration)
-    done = execute(experiment, args.layout, Path(args.bag) if args.bag else None,
-                   args.storage, args.compression)
+    experiment = load_experiment(args.experiment)
+    with contextlib.ExitStack() as stack:
+        if args.gcode:
+            workdir = stack.enter_context(tempfile.TemporaryDirectory(prefix="pkm-gcode-"))
+            experiment = _with_gcode(experiment, args.gcode, Path(workdir),
+                                     keep_hold=args.duration is None)
+        experiment = experiment.with_overrides(args.rate, args.duration)
+        done = execute(experiment, args.layout, Path(args.bag) if args.bag else None,
+                       args.storage, args.compression)
     print(f"{experiment.name}: {done.run.robot.name}, {experiment.scheme}, "
           f"{experiment.rate_hz:g} Hz, {args.layout} layout, {done.steps} steps in "
           f"{done.wall_s:.3f} s wall (real-time factor {done.real_time_factor:.2f})")
@@ -43,6 +57,91 @@ def _run(args: argparse.Namespace) -> int:
     print_metrics(experiment, done.run.trajectory, done.record,
                   Path(args.metrics_json) if args.metrics_json else None,
                   Path(args.plot) if args.plot else None, "the run")
+    return 0
+
+
+def _with_gcode(experiment: Experiment, file: str, workdir: Path, keep_hold: bool
+                ) -> Experiment:
+    """``run --gcode``: the experiment running ``file``, written to ``workdir`` for the nodes.
+    With ``keep_hold`` its duration is the new program's end plus the time the experiment
+    leaves after the end of its own program."""
+    from pkm_ros.core.experiment import with_gcode_program
+    from pkm_ros.core.robots import load_robot
+    from pkm_ros.core.trajectories import build_trajectory
+
+    robot = load_robot(experiment.robot)
+    own_end = build_trajectory(experiment.trajectory, robot).duration_s
+    variant = with_gcode_program(experiment, file, workdir)
+    if not keep_hold:
+        return variant
+    end = build_trajectory(variant.trajectory, robot).duration_s
+    hold = max(experiment.duration_s - own_end, 0.0)
+    print(f"--gcode {file}: the motion ends at t = {end:.6g} s; duration_s = {end + hold:.6g} s "
+          f"(the experiment's {hold:.6g} s after the end of its program kept)")
+    return variant.with_overrides(duration_s=end + hold)
+
+
+def _output_path(value: str | None, option: str, suffix: str) -> Path | None:
+    """An output file option, checked before anything runs: ``suffix``, not a directory, and
+    in a directory that exists and is writable or can be created."""
+    if value is None:
+        return None
+    path = Path(value)
+    if path.suffix.lower() != suffix:
+        raise ConfigError(f"{option}: expected a {suffix} file, got {value}")
+    if path.is_dir():
+        raise ConfigError(f"{option}: {value} is a directory")
+    parent = path.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK):
+        raise ConfigError(f"{option}: cannot write {value} ({parent} is not a writable "
+                          "directory)")
+    return path
+
+
+def _path(args: argparse.Namespace) -> int:
+    from pkm_ros.core.experiment import gcode_trajectory, load_experiment
+    from pkm_ros.core.robots import load_robot
+    from pkm_ros.core.trajectories import build_trajectory
+    from pkm_ros.core.trajectories.gcode import path_figure, path_summary, sample_path
+
+    plot = _output_path(args.plot, "--plot", ".png")
+    json_path = _output_path(args.json, "--json", ".json")
+    experiment = load_experiment(args.experiment)
+    robot = load_robot(experiment.robot)
+    trajectory = build_trajectory(gcode_trajectory(experiment, args.file), robot)
+    trajectory.validate(experiment.period_s, trajectory.duration_s)
+    samples = sample_path(trajectory, experiment.period_s)
+    summary = path_summary(trajectory, samples, experiment.period_s)
+    limit = summary["actuator_speed_limit"]
+    fastest = max(summary["max_actuator_speed"].items(), key=lambda item: item[1])
+    print(f"{args.file} on {robot.name} ({experiment.name}): {summary['points']} points "
+          f"(program zero included), length {summary['length_m'] * 1e3:.6g} mm, motion "
+          f"{summary['motion_s']:.6g} s (ends at t = {summary['end_s']:.6g} s)")
+    print(f"feeds {', '.join(f'{v * 6e4:.6g}' for v in summary['feeds_m_s'])} mm/min; max path "
+          f"speed {summary['max_path_speed_m_s'] * 1e3:.6g} mm/s, acceleration "
+          f"{summary['max_path_acceleration_m_s2']:.6g} m/s^2 (limit "
+          f"{summary['acceleration_max_m_s2']:.6g}), jerk {summary['max_path_jerk_m_s3']:.6g} "
+          f"m/s^3 (limit {summary['jerk_max_m_s3']:.6g})")
+    print(f"tool: max speed {summary['max_tool_speed_m_s'] * 1e3:.6g} mm/s, max acceleration "
+          f"{summary['max_tool_acceleration_m_s2']:.6g} m/s^2 (normal included); constant-feed "
+          f"spacing |chord - V Ts| <= {summary['cruise_spacing_error_m']:.3g} m over "
+          f"{summary['cruise_samples']} samples at Ts = {experiment.period_s:g} s")
+    print(f"actuators: fastest {fastest[0]} at {fastest[1]:.6g}"
+          + (f" (rated {max(limit['values']):.6g}: {limit['source']})" if limit else
+             f" (robot {robot.name} rates no actuator speed: not checked)"))
+    if json_path is not None:
+        points = {"task_names": list(robot.task_names),
+                  "point_poses": trajectory.points.tolist(),
+                  "point_lines": [0] + [m.line for m in trajectory.program.moves]}
+        json_path.parent.mkdir(parents=True, exist_ok=True)
+        json_path.write_text(json.dumps({**summary, **points}, indent=2) + "\n")
+        print(f"json: {json_path}")
+    if plot is not None:
+        path_figure(trajectory, samples, plot,
+                    f"{Path(args.file).name} on {robot.name}: seed 002 section 4 resampling")
+        print(f"plot: {plot}")
     return 0
 
 
@@ -117,7 +216,19 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--compression", choices=("none", "zstd"), default="none")
     run.add_argument("--metrics-json", help="write the metrics as JSON here")
     run.add_argument("--plot", help="write the paper-style figure (PNG) here")
+    run.add_argument("--gcode", metavar="FILE.nc",
+                     help="run this G-code program instead of the experiment's own (its "
+                          "trajectory must be type gcode)")
     run.set_defaults(handler=_run)
+    path = sub.add_parser("path", help="resample a G-code program as an experiment would run "
+                                       "it, without running a robot")
+    path.add_argument("file", metavar="FILE.nc", help="G-code program")
+    path.add_argument("--experiment", required=True,
+                      help="experiment with trajectory type gcode (robot, axes, limits)")
+    path.add_argument("--plot", help="write the path, speed, acceleration and jerk figure "
+                                     "(PNG) here")
+    path.add_argument("--json", help="write the summary and the G-code points as JSON here")
+    path.set_defaults(handler=_path)
     comparison = sub.add_parser("compare", help="run experiments and compare their metrics")
     comparison.add_argument("experiments", nargs="+", help="experiment names or YAML paths")
     comparison.add_argument("--layout", choices=("composed", "processes", "core"),

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from pkm_ros.core.config import load_yaml, number, resolve, section
 from pkm_ros.core.errors import ConfigError
 
@@ -68,6 +70,48 @@ class Experiment:
         if duration_s is not None:
             changes["duration_s"] = _positive(duration_s, "--duration")
         return replace(self, **changes)
+
+
+def embed_program(trajectory: dict[str, Any], where: str) -> dict[str, Any]:
+    """A ``type: gcode`` trajectory with the text of its ``file`` as ``program``, so the
+    experiment as run (and the bag that embeds it) holds the program itself. Other types, and
+    a trajectory that already has its ``program``, are returned as they are."""
+    file = trajectory.get("file")
+    if trajectory.get("type") != "gcode" or "program" in trajectory or not isinstance(file, str):
+        return trajectory  # (the trajectory refuses a gcode mapping without a usable file)
+    from pkm_ros.core.trajectories.gcode import program_path
+    from pkm_ros.core.trajectories.gcode_parser import read_program
+
+    return {**trajectory, "program": read_program(str(program_path(file)), f"{where}.file")}
+
+
+def gcode_trajectory(experiment: Experiment, file: str | Path) -> dict[str, Any]:
+    """The experiment's ``type: gcode`` trajectory running G-code ``file`` (relative to the
+    working directory) instead of its own program (``--gcode``)."""
+    kind = experiment.trajectory.get("type")
+    if kind != "gcode":
+        raise ConfigError(f"--gcode: experiment {experiment.name} has trajectory type {kind!r}; "
+                          "--gcode needs an experiment with trajectory type 'gcode'")
+    from pkm_ros.core.trajectories.gcode_parser import read_program
+
+    path = Path(file).resolve()
+    return {**experiment.trajectory, "file": str(path), "program": read_program(str(path),
+                                                                                "--gcode")}
+
+
+def with_gcode_program(experiment: Experiment, file: str | Path, directory: Path) -> Experiment:
+    """The experiment running G-code ``file`` (`gcode_trajectory`), written as
+    ``directory/<name>.yaml`` (extending the experiment's own file) and loaded from there, so
+    that nodes in other processes, which load the experiment from its file, run it too."""
+    assert experiment.source is not None
+    variant = {"extends": str(experiment.source.resolve()), "name": experiment.name,
+               "trajectory": gcode_trajectory(experiment, file)}
+    path = Path(directory) / f"{experiment.name}.yaml"
+    if path.resolve() == experiment.source.resolve():
+        raise ConfigError(f"--gcode: would overwrite the experiment file {path}")
+    path.write_text(yaml.safe_dump(variant, sort_keys=False), encoding="utf-8")
+    return replace(load_experiment(path), rate_hz=experiment.rate_hz,
+                   duration_s=experiment.duration_s)
 
 
 def _positive(value: float, name: str) -> float:
@@ -145,7 +189,7 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
         robot=robot,
         scheme=scheme,
         gains=dict(gains),
-        trajectory=section(data, "trajectory", where),
+        trajectory=embed_program(section(data, "trajectory", where), f"{where}.trajectory"),
         rate_hz=number(data, "rate_hz", where, positive=True),
         duration_s=number(data, "duration_s", where, positive=True),
         command_delay_steps=int(delay),

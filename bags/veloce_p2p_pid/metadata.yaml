@@ -44,11 +44,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 10000000
-    message_count: 519
+    message_count: 620
     path: veloce_p2p_pid.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 519
+  message_count: 620
   relative_file_paths:
   - veloce_p2p_pid.mcap
   ros_distro: jazzy
@@ -276,4 +276,26 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: diagnostic_msgs/msg/DiagnosticArray
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
+  - message_count: 101
+    topic_metadata:
+      name: /pkm/truth/internal_forces
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 10000
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: system_default
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: sensor_msgs/msg/JointState
+      type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
   version: 9

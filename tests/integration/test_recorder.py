@@ -43,7 +43,8 @@ def start_recorder(bag: Path, storage: str = "mcap", chunk_size: int = 16384,
     return subprocess.Popen([*RECORDER, "-p", "experiment:=planar_p2p_computed_torque",
                              "-p", f"bag_path:={bag}", "-p", f"storage:={storage}",
                              "-p", f"chunk_size_bytes:={chunk_size}",
-                             "-p", f"flush_period_s:={flush_period_s}"],
+                             "-p", f"flush_period_s:={flush_period_s}",
+                             "-p", "wait_for_loop_publishers:=false"],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
 
 

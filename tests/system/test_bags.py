@@ -14,6 +14,8 @@ import yaml
 from numpy.testing import assert_array_equal
 from support import bag_info, pkm
 
+from pkm_ros.core.experiment import load_experiment
+
 REPO = Path(__file__).resolve().parents[2]
 BAGS = REPO / "bags"
 REFERENCE_BAGS = sorted(p.name for p in BAGS.iterdir() if (p / "metadata.yaml").is_file())
@@ -75,10 +77,13 @@ def test_run_records_every_loop_topic_in_each_storage(tmp_path: Path, ros_domain
 
 
 def test_reference_bags_cover_every_planar_scheme_and_stay_small() -> None:
-    """bags/ holds both planar schemes, each self-contained, < ~1 MB in total."""
-    assert {"planar_p2p_computed_torque", "planar_p2p_pid"} <= set(REFERENCE_BAGS)
+    """bags/ holds every planar scheme, each self-contained, < 1.4 MB in total (13 bags of
+    100 steps; the loop-closure forces and motor currents recorded since the one plant add
+    about 15 % per bag)."""
+    assert {"planar_p2p_computed_torque", "planar_p2p_pid",
+            "planar_open_loop_force"} <= set(REFERENCE_BAGS)
     total = sum(f.stat().st_size for name in REFERENCE_BAGS for f in (BAGS / name).iterdir())
-    assert total < 1.1e6, total
+    assert total < 1.4e6, total
     for name in REFERENCE_BAGS:
         embedded = yaml.safe_load(bag_info(BAGS / name)["custom_data"]["pkm/experiment_yaml"])
         assert embedded["name"] == name
@@ -104,8 +109,9 @@ def test_pkm_regress_on_each_reference_bag_is_identical(name: str, ros_domain: i
 @pytest.mark.parametrize("name", REFERENCE_BAGS)
 def test_pkm_report_on_each_reference_bag_gives_the_metrics_of_its_window(
         name: str, tmp_path: Path, capfd) -> None:
-    """`pkm report bags/NAME`: exit 0, the partial notice, one line per missing metric, the
-    window's metrics in the table and JSON, and the figure."""
+    """`pkm report bags/NAME`: exit 0; for a bag shorter than its run, the partial notice and
+    one line per missing metric; the window's metrics in the table and JSON, and the figure.
+    A bag of the whole run (planar_open_loop_force: 50 ms) reports without a notice."""
     from pkm_ros.cli import main
 
     status = main(["report", str(BAGS / name), "--metrics-json", str(tmp_path / "m.json"),
@@ -114,8 +120,12 @@ def test_pkm_report_on_each_reference_bag_gives_the_metrics_of_its_window(
     assert status == 0, output.err
     info = bag_info(BAGS / name)
     end_s = info["duration"]["nanoseconds"] * 1e-9
-    assert f"partial: the bag covers t = 0-{end_s:.4g} s of the experiment's" in output.out
     metrics = json.loads((tmp_path / "m.json").read_text())
+    if end_s >= load_experiment(name).duration_s - 1e-9:  # the bag holds the whole run
+        assert "partial" not in metrics and "partial:" not in output.out
+        assert (tmp_path / "m.png").stat().st_size > 10_000
+        return
+    assert f"partial: the bag covers t = 0-{end_s:.4g} s of the experiment's" in output.out
     partial = metrics.pop("partial")
     assert partial["recorded_s"] == [0.0, pytest.approx(end_s)]
     for missing in partial["unavailable"]:

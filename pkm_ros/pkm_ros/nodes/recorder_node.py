@@ -70,6 +70,7 @@ class RecorderNode(Node):
         self.quiet_s = self.declare_parameter("quiet_s", 0.3).value
         self.flush_period_s = self.declare_parameter("flush_period_s", 1.0).value
         chunk_size = self.declare_parameter("chunk_size_bytes", DEFAULT_CHUNK_SIZE).value
+        wait_for_peers = self.declare_parameter("wait_for_loop_publishers", True).value
         if not bag:
             raise ConfigError("recorder: parameter 'bag_path' is required")
         if storage not in ("mcap", "sqlite3"):
@@ -86,13 +87,20 @@ class RecorderNode(Node):
         self.closed = False
         self._sinks: dict[str, Callable[[bytes], None]] = {}
         channels = tuple(truth_channels(build_plant(robot)))
+        self._types: dict[str, str] = {}
         for topic, msgtype in topics.loop_topics(robot.command_kind, channels).items():
             profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP
             topic_id = self.writer.add_topic(topic, msgtype, [qos.offered_qos_for_bag(profile)])
             self._sinks[topic] = self.writer.stamped_writer(topic_id)
-            if not in_process:
-                self.create_subscription(message_class(msgtype), topic, self._sinks[topic],
-                                         profile, raw=True)
+            self._types[topic] = msgtype
+            if not in_process and topic != topics.ENCODER_STATE:
+                self._subscribe(topic)
+        # The plant starts once the encoder state has its readers. Subscribing to it only
+        # after the controller's and the trajectory's publishers have matched keeps the run
+        # from starting (and ending) before this recorder can receive their messages.
+        self._gate = (topics.command_topic(robot.command_kind), topics.REFERENCE_JOINT) \
+            if wait_for_peers else ()
+        self._gate_timer = None if in_process else self.create_timer(0.01, self.on_gate)
         self.run_ended = Future()
         finish_with_plant(self, self.run_ended)
         self.done = Future()
@@ -102,6 +110,20 @@ class RecorderNode(Node):
         self._flushed_count = 0
         self._last_flush = now
         self.create_timer(0.05, self.on_timer)
+
+    def _subscribe(self, topic: str) -> None:
+        profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP
+        self.create_subscription(message_class(self._types[topic]), topic, self._sinks[topic],
+                                 profile, raw=True)
+
+    def on_gate(self) -> None:
+        """Subscribe to the encoder state once every gate topic has a matched publisher."""
+        if all(self.count_publishers(t) >= 1 for t in self._gate):
+            self._subscribe(topics.ENCODER_STATE)
+            if self._gate_timer is not None:
+                self._gate_timer.cancel()
+                self.destroy_timer(self._gate_timer)
+                self._gate_timer = None
 
     def sink(self, topic: str) -> Callable[[bytes], None]:
         """The bag writer of one loop topic (see `pkm_ros.nodes.common.Recording`)."""

@@ -40,6 +40,14 @@ from pkm_ros.core.types import Measurement, Truth
 JOINT_UNITS = {"prismatic": "m", "revolute": "rad"}
 
 
+def _as_slice(indices: np.ndarray) -> slice | np.ndarray:
+    """A slice for evenly spaced indices (reading it makes a view, not a gathered copy)."""
+    steps = np.diff(indices)
+    if indices.size > 1 and np.all(steps == steps[0]) and steps[0] > 0:
+        return slice(int(indices[0]), int(indices[-1]) + 1, int(steps[0]))
+    return indices
+
+
 @dataclass
 class PlantParts:
     """The parts a robot YAML's ``plant`` section declares, built.
@@ -120,9 +128,12 @@ class ClosedChainPlant(Plant):
         self.n_actuators = n = len(mechanism.actuator_names)
         self.chain = ClosedChain(model, mechanism.constraints, integrator)
         ids = mechanism.joint_ids()
-        self._q_index = np.array([model.joints[j].idx_q for j in ids])
-        self._v_index = np.array([model.joints[j].idx_v for j in ids])
+        self._v_indices = np.array([model.joints[j].idx_v for j in ids])
+        self._q_index = _as_slice(np.array([model.joints[j].idx_q for j in ids]))
+        self._v_index = _as_slice(self._v_indices)
         self._joint_units = tuple(JOINT_UNITS[k] for k in mechanism.joint_kinds())
+        self._joint_lower = tuple(float(x) for x in mechanism.joint_lower)
+        self._joint_upper = tuple(float(x) for x in mechanism.joint_upper)
         self.actuators = ActuatorBank(parts.actuators, n)
         self.command_kind = self.actuators.command_kind
         self.motor_current_names = mechanism.actuator_names \
@@ -192,8 +203,8 @@ class ClosedChainPlant(Plant):
         self._check_stiff_parts()
 
     def _sync(self) -> None:
-        np.take(self.chain.q, self._q_index, out=self._joint_q)
-        np.take(self.chain.v, self._v_index, out=self._joint_v)
+        np.copyto(self._joint_q, self.chain.q[self._q_index])
+        np.copyto(self._joint_v, self.chain.v[self._v_index])
 
     def _effective_inertia(self) -> np.ndarray:
         """Each actuated joint's inertia in the closed chain: 1 / its diagonal entry of the
@@ -202,7 +213,7 @@ class ClosedChainPlant(Plant):
         zero = np.zeros(chain.model.nv)
         base = chain.acceleration(chain.q, chain.v, zero)[self._v_index].copy()
         inertia = np.empty(self.n_actuators)
-        for i, v_index in enumerate(self._v_index):
+        for i, v_index in enumerate(self._v_indices):
             unit = zero.copy()
             unit[v_index] = 1.0
             inertia[i] = 1.0 / (chain.acceleration(chain.q, chain.v, unit)[v_index] - base[i])
@@ -250,7 +261,7 @@ class ClosedChainPlant(Plant):
         """The generalized force at a midpoint stage: called first at the substep's start,
         then at its midpoint (`ClosedChain.step`), in that order."""
         tau.fill(0.0)
-        np.take(v, self._v_index, out=self._stage_v)
+        np.copyto(self._stage_v, v[self._v_index])
         transmission = self.parts.transmission
         if transmission is None:
             tau[self._v_index] = self._applied
@@ -262,7 +273,7 @@ class ClosedChainPlant(Plant):
                 motor_q += self._motor_q
                 np.multiply(self._motor_a, 0.5 * self._h, out=motor_v)
                 motor_v += self._motor_v
-            np.take(q, self._q_index, out=self._stage_q)
+            np.copyto(self._stage_q, q[self._q_index])
             coupling = transmission.coupling(motor_q, motor_v, self._stage_q, self._stage_v)
             tau[self._v_index] = coupling
             np.subtract(self._applied, coupling, out=self._motor_a)
@@ -316,8 +327,8 @@ class ClosedChainPlant(Plant):
             if ratings.check(self._time_s, self._actuator_v, self.actuators.current,
                              self.actuators.voltage):
                 self._events.append(ratings.message())
-        check_end_stops(self.mechanism.actuator_names, self._joint_q, self.mechanism.joint_lower,
-                        self.mechanism.joint_upper, self._joint_units)
+        check_end_stops(self.mechanism.actuator_names, self._joint_q, self._joint_lower,
+                        self._joint_upper, self._joint_units)
 
     # -- outputs --------------------------------------------------------------------------------
     def _sensor_wrench(self) -> np.ndarray:

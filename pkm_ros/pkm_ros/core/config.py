@@ -128,6 +128,13 @@ def physical(params: Mapping[str, Any], key: str, unit: str, where: str = "param
     Raises:
         ConfigError: The entry is missing, has another unit, or has no source.
     """
+    return number(_physical_entry(params, key, unit, where), "value", f"{where}.{key}",
+                  positive=positive)
+
+
+def _physical_entry(params: Mapping[str, Any], key: str, unit: str,
+                    where: str) -> Mapping[str, Any]:
+    """The ``{value, unit, source}`` mapping ``params[key]``, its unit and source checked."""
     entry = params.get(key)
     if not isinstance(entry, dict):
         raise ConfigError(f"{where}.{key}: missing (expected {{value, unit, source}})")
@@ -135,7 +142,7 @@ def physical(params: Mapping[str, Any], key: str, unit: str, where: str = "param
         raise ConfigError(f"{where}.{key}.unit: expected '{unit}', got {entry.get('unit')!r}")
     if not str(entry.get("source", "")).strip():
         raise ConfigError(f"{where}.{key}.source: every physical parameter needs a source")
-    return number(entry, "value", f"{where}.{key}", positive=positive)
+    return entry
 
 
 def per_joint(data: dict[str, Any], key: str, where: str, n: int, *,
@@ -182,11 +189,5 @@ def physical_per_joint(params: Mapping[str, Any], key: str, unit: str, where: st
     """
     if key not in params and default is not None:
         return np.full(n, float(default))
-    entry = params.get(key)
-    if not isinstance(entry, dict):
-        raise ConfigError(f"{where}.{key}: missing (expected {{value, unit, source}})")
-    if entry.get("unit") != unit:
-        raise ConfigError(f"{where}.{key}.unit: expected '{unit}', got {entry.get('unit')!r}")
-    if not str(entry.get("source", "")).strip():
-        raise ConfigError(f"{where}.{key}.source: every physical parameter needs a source")
+    entry = dict(_physical_entry(params, key, unit, where))
     return per_joint(entry, "value", f"{where}.{key}", n, minimum=minimum)

@@ -3,10 +3,24 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from pkm_ros.core.record import RunRecord
+
+
+def save_figure(fig: Any, path: Path, title: str | None = None, dpi: int = 110) -> None:
+    """Title (if given), lay out and write a matplotlib figure as PNG, creating its folder,
+    and release it."""
+    import matplotlib.pyplot as plt
+
+    if title is not None:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
 
 
 def p2p_figure(record: RunRecord, target_X: np.ndarray, motion_end_s: float, band_m: float,
@@ -49,11 +63,7 @@ def p2p_figure(record: RunRecord, target_X: np.ndarray, motion_end_s: float, ban
     ax.set(title="end-effector error to the target (truth)", xlabel="t [ms]",
            ylabel="error [um]", ylim=(-5 * band_m * 1e6, 5 * band_m * 1e6))
     ax.legend()
-    fig.suptitle(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, title)
 
 
 def open_loop_figure(record: RunRecord, displacement_unit: str, displacement_scale: float,
@@ -85,8 +95,4 @@ def open_loop_figure(record: RunRecord, displacement_unit: str, displacement_sca
     axes[2].set(title="command (open loop)", xlabel="t [ms]", ylabel=f"[{command_unit}]")
     for ax in axes:
         ax.legend()
-    fig.suptitle(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, title)

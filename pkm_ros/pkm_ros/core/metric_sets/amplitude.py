@@ -29,6 +29,7 @@ import numpy as np
 
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.metrics import max_finite, reaches_s
+from pkm_ros.core.plots import save_figure
 from pkm_ros.core.record import RunRecord
 
 
@@ -181,7 +182,4 @@ def compare_plot(experiments: list[Any], executions: list[Any], path: Path) -> N
         top.set(title=f"{axis}: desired vs actual", ylabel=f"{axis} [{unit}]")
         bottom.set(title=f"{axis}: error", xlabel="t [s]", ylabel=f"error [{unit}]")
         top.legend(fontsize=7)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)

@@ -24,6 +24,7 @@ import numpy as np
 
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.metrics import max_finite
+from pkm_ros.core.plots import save_figure
 from pkm_ros.core.record import RunRecord
 
 TRANSLATION_NAMES = ("x", "y", "z")
@@ -204,7 +205,4 @@ def compare_plot(experiments: list[Any], executions: list[Any], path: Path) -> N
     for ax in axes.flat:
         if ax.has_data():
             ax.legend(fontsize=7)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)

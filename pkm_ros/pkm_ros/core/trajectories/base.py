@@ -34,7 +34,6 @@ class ReferenceTrajectory(ABC):
         """Sample the run at control instants every ``check_period_s`` (and its last instant);
         raise WorkspaceError before it starts. References are smooth at the millisecond
         scale, so checking every sample at 10 kHz would only cost seconds per run."""
-        robot = self.robot
         last = round(until_s / period_s)
         stride = max(1, round(check_period_s / period_s))
         for k in [*range(0, last, stride), last]:
@@ -42,11 +41,20 @@ class ReferenceTrajectory(ABC):
             try:
                 reference = self.sample(t)
             except WorkspaceError as error:
-                raise WorkspaceError(f"reference at t = {t:.6f} s: {error}") from None
-            q = reference.position
-            outside = (q < robot.actuator_lower) | (q > robot.actuator_upper)
-            if np.any(outside) or not np.all(np.isfinite(q)):
-                i = int(np.argmax(outside))
-                raise WorkspaceError(
-                    f"reference at t = {t:.6f} s needs {robot.actuator_names[i]} = {q[i]:.6g},"
-                    f" outside [{robot.actuator_lower[i]:.6g}, {robot.actuator_upper[i]:.6g}]")
+                raise WorkspaceError(f"{self.describe_time(t)}: {error}") from None
+            self.check_reference(t, reference)
+
+    def describe_time(self, t: float) -> str:
+        """How an error at time ``t`` names its place in the trajectory."""
+        return f"reference at t = {t:.6f} s"
+
+    def check_reference(self, t: float, reference: Reference) -> None:
+        """Raise WorkspaceError if ``reference`` needs an actuator past its stroke."""
+        robot = self.robot
+        q = reference.position
+        outside = (q < robot.actuator_lower) | (q > robot.actuator_upper)
+        if np.any(outside) or not np.all(np.isfinite(q)):
+            i = int(np.argmax(outside))
+            raise WorkspaceError(
+                f"{self.describe_time(t)} needs {robot.actuator_names[i]} = {q[i]:.6g},"
+                f" outside [{robot.actuator_lower[i]:.6g}, {robot.actuator_upper[i]:.6g}]")

@@ -43,6 +43,7 @@ from scipy.interpolate import CubicSpline
 from pkm_ros.core.config import config_dir, number
 from pkm_ros.core.errors import ConfigError, WorkspaceError
 from pkm_ros.core.plant.ratings import ratings_from_mapping
+from pkm_ros.core.plots import save_figure
 from pkm_ros.core.robots.base import Robot
 from pkm_ros.core.trajectories.base import ReferenceTrajectory
 from pkm_ros.core.trajectories.feed_profile import FeedBlock, FeedProfile
@@ -417,37 +418,23 @@ class GcodeTrajectory(ReferenceTrajectory):
         return Reference(position=q, velocity=q_dot, acceleration=q_ddot,
                          task_position=X, task_velocity=X_dot, task_acceleration=X_ddot)
 
-    def validate(self, period_s: float, until_s: float, check_period_s: float = 1e-3) -> None:
-        """As ReferenceTrajectory.validate (strokes every ``check_period_s`` at control
-        instants), plus |q_dot| against the actuators' rated speed where the robot has one;
-        errors name the G-code line being run."""
-        robot = self.robot
-        last = round(until_s / period_s)
-        stride = max(1, round(check_period_s / period_s))
-        for k in [*range(0, last, stride), last]:
-            t = k * period_s
-            try:
-                reference = self.sample(t)
-            except WorkspaceError as error:
-                raise WorkspaceError(f"{self._at(t)}: {error}") from None
-            q = reference.position
-            outside = (q < robot.actuator_lower) | (q > robot.actuator_upper)
-            if np.any(outside) or not np.all(np.isfinite(q)):
-                i = int(np.argmax(outside))
-                raise WorkspaceError(
-                    f"{self._at(t)}: the spline needs {robot.actuator_names[i]} = {q[i]:.6g}, "
-                    f"outside [{robot.actuator_lower[i]:.6g}, {robot.actuator_upper[i]:.6g}]")
-            if self._speed_limit is not None:
-                limit, source = self._speed_limit
-                fast = np.abs(reference.velocity) > limit
-                if np.any(fast):
-                    i = int(np.argmax(fast))
-                    raise WorkspaceError(
-                        f"{self._at(t)}: the feed needs {robot.actuator_names[i]} at "
-                        f"{abs(reference.velocity[i]):.6g}, above its rated speed "
-                        f"{limit[i]:.6g} ({source}); lower F")
+    def check_reference(self, t: float, reference: Reference) -> None:
+        """The strokes (as every trajectory), plus |q_dot| against the actuators' rated speed
+        where the robot has one; errors name the G-code line being run."""
+        super().check_reference(t, reference)
+        if self._speed_limit is None:
+            return
+        limit, source = self._speed_limit
+        fast = np.abs(reference.velocity) > limit
+        if np.any(fast):
+            i = int(np.argmax(fast))
+            raise WorkspaceError(
+                f"{self.describe_time(t)}: the feed needs {self.robot.actuator_names[i]} at "
+                f"{abs(reference.velocity[i]):.6g}, above its rated speed "
+                f"{limit[i]:.6g} ({source}); lower F")
 
-    def _at(self, t: float) -> str:
+    def describe_time(self, t: float) -> str:
+        """The G-code line being run at ``t``, and the time."""
         line = self.program.moves[self.piece_at(t)].line
         return f"{self._line(line)}: reference at t = {t:.6f} s"
 
@@ -628,8 +615,4 @@ def path_figure(trajectory: GcodeTrajectory, samples: PathSamples, path: Path,
     ax.set(title="actuator speed |q_dot|" + (f" ({limit[1]} = 100 %)" if limit else ""),
            xlabel="t [s]", ylabel="[% of the limit]" if limit else "[rad/s or m/s]")
     ax.legend(fontsize=8)
-    fig.suptitle(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, title)

@@ -3,19 +3,16 @@ against a 1 us-substep run for every shipped robot."""
 
 from __future__ import annotations
 
-import copy
-
-import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
 from pkm_ros.core.errors import ConfigError
-from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.plant.closed_chain import (
     IntegratorConfig,
     corrector_eigenvalues,
     rk2_amplification,
 )
+from pkm_ros.core.plant.convergence import CASES, errors
 from pkm_ros.core.robots import load_robot
 
 
@@ -47,52 +44,16 @@ def test_unknown_integrator_key_is_refused() -> None:
         IntegratorConfig.from_mapping({"max_substep": 1e-4}, "plant.integrator")
 
 
-def plant_with_substep(name: str, substep_s: float):
-    """The robot's plant with another max_substep_s (same Baumgarte gains: same ODE)."""
-    robot = load_robot(name)
-    robot.plant_section = copy.deepcopy(robot.plant_section)
-    robot.plant_section["integrator"]["max_substep_s"] = substep_s
-    return robot, build_plant(robot)
-
-
-# robot -> (start pose, open-loop command, control period [s], steps)
-CASES = {
-    "planar2dof": (lambda r: r.fk(np.array([0.0795, 0.1395])),
-                   lambda r, X: np.array([1.0, -0.5]), 5e-4, 100),
-    "stewart": (lambda r: np.zeros(6),
-                lambda r, X: np.array([2.0, -1.0, 1.5, -2.0, 1.0, 0.5]), 1e-4, 200),
-    "veloce": (lambda r: r.home_pose,
-               lambda r, X: r.gravity(r.ik(X)) + np.array([1.0, -0.5, 0.3, 0.8]), 1e-4, 200),
-}
-
-
-def open_loop_positions(name: str, substep_s: float) -> np.ndarray:
-    """Exact actuator positions after the case's open-loop run at ``substep_s``."""
-    start, command, period, steps = CASES[name]
-    robot, plant = plant_with_substep(name, substep_s)
-    X0 = start(robot)
-    plant.reset(X0)
-    u = command(robot, X0)
-    for _ in range(steps):
-        plant.step(u, period)
-    return plant.truth().actuator_position
-
-
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_error_falls_as_h_squared_for_every_robot(name: str) -> None:
     """Against a 1 us-substep run the error falls by >= 3.5x per halving of the substep at
     100, 50 and 25 us (first order would give 2x)."""
-    reference = open_loop_positions(name, 1e-6)
-    errors = [float(np.max(np.abs(open_loop_positions(name, h) - reference)))
-              for h in (1e-4, 5e-5, 2.5e-5)]
-    assert errors[0] / errors[1] >= 3.5 and errors[1] / errors[2] >= 3.5, errors
+    e = errors(name, (1e-4, 5e-5, 2.5e-5))
+    assert e[0] / e[1] >= 3.5 and e[1] / e[2] >= 3.5, e
 
 
 def test_planar_open_loop_response_is_within_a_tenth_of_a_count_at_default_settings() -> None:
     """(1.0, -0.5) N from rest at mid-stroke for 50 ms at 2 kHz, default substep: within
     0.02 um (0.1 count of the 0.2 um encoder) of the 1 us run."""
-    robot = load_robot("planar2dof")
-    default = robot.plant_section["integrator"]["max_substep_s"]
-    error = np.abs(open_loop_positions("planar2dof", default)
-                   - open_loop_positions("planar2dof", 1e-6))
-    assert np.max(error) < 2e-8
+    default = load_robot("planar2dof").plant_section["integrator"]["max_substep_s"]
+    assert errors("planar2dof", (default,))[0] < 2e-8

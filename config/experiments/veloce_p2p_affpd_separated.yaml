@@ -5,4 +5,5 @@ extends: veloce_p2p_affpd
 controller:
   gains: veloce_affpd_separated
 paper:                           # seed 004 Table 2 is for its Table 1 gains (veloce_p2p_affpd); shown for scale
+  inherit: true
   source: "seed 004 Table 2, simulation, with the paper's Table 1 gains (not these)"

@@ -9,6 +9,7 @@ from __future__ import annotations
 import struct
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError
@@ -75,10 +76,12 @@ def custom_data(path: Path) -> dict[str, str]:
 def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> RunRecord:
     """Decode a bag's loop topics into a RunRecord."""
     typestore = get_typestore(Stores.ROS2_JAZZY)
-    command = topics.command_topic(command_kind)
-    wanted = {topics.ENCODER_STATE, command, topics.REFERENCE_JOINT, topics.REFERENCE_TASK,
+    commands = {topics.command_topic(command_kind),
+                *topics.LEGACY_COMMAND_TOPICS.get(command_kind, ())}
+    wanted = {topics.ENCODER_STATE, *commands, topics.REFERENCE_JOINT, topics.REFERENCE_TASK,
               topics.TRUTH_POSE, topics.TRUTH_ACTUATORS, topics.DIAGNOSTICS,
               topics.CONTROLLER_STATE, *topics.TRUTH_CHANNELS}
+    command_parts: dict[int, list[object]] = {}  # stamp -> command messages (by name)
     status: dict[str, str] = {}
     per_topic: dict[str, dict[int, object]] = {name: {} for name in wanted}
     names: tuple[str, ...] = ()
@@ -92,6 +95,9 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
             store = per_topic[connection.topic]
             if connection.topic == topics.DIAGNOSTICS:
                 status.update(plant_final_status(msg))
+            elif connection.topic in commands:
+                t = msg.header.stamp.sec * NS + msg.header.stamp.nanosec
+                command_parts.setdefault(t, []).append(msg)
             elif connection.topic in (topics.REFERENCE_JOINT, topics.REFERENCE_TASK):
                 t0 = msg.header.stamp.sec * NS + msg.header.stamp.nanosec
                 for point in msg.points:
@@ -133,7 +139,7 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
     return RunRecord(
         t_s=np.array(stamps, dtype=float) * 1e-9,
         encoder=rows(topics.ENCODER_STATE, "position", n_act),
-        command=rows(command, "effort", n_act),
+        command=command_rows(stamps, command_parts, names),
         reference_q=rows(topics.REFERENCE_JOINT, "positions", n_act),
         reference_q_dot=rows(topics.REFERENCE_JOINT, "velocities", n_act),
         reference_X=rows(topics.REFERENCE_TASK, "positions", n_task),
@@ -159,6 +165,22 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
         environment_wrench_names=entries[topics.TRUTH_ENVIRONMENT_WRENCH],
         sensor_wrench_names=entries[topics.TRUTH_SENSOR_WRENCH],
     )
+
+
+def command_rows(stamps: list[int], parts: dict[int, list[Any]],
+                 names: tuple[str, ...]) -> np.ndarray:
+    """The command of each stamp, assembled by actuator name from the messages of every
+    controller (the first value of an actuator at a stamp counts, as in the plant); NaN where
+    no message set it."""
+    out = np.full((len(stamps), len(names)), np.nan)
+    column = {name: j for j, name in enumerate(names)}
+    for i, t in enumerate(stamps):
+        for msg in parts.get(t, ()):
+            for name, value in zip(msg.name, msg.effort):
+                j = column.get(name)
+                if j is not None and np.isnan(out[i, j]):
+                    out[i, j] = value
+    return out
 
 
 def plant_final_status(msg: object) -> dict[str, str]:

@@ -14,7 +14,7 @@ from pkm_ros.core.simulate import simulate
 from pkm_ros.nodes.graph import run_composed, run_processes
 
 TASK = ("x", "y")
-PER_STEP_TOPICS = ("/clock", "/pkm/encoder_state", "/pkm/command/force", "/pkm/truth/pose",
+PER_STEP_TOPICS = ("/clock", "/pkm/encoder_state", "/pkm/command/effort", "/pkm/truth/pose",
                    "/pkm/truth/twist", "/pkm/truth/actuators", "/pkm/reference/joint",
                    "/pkm/reference/task")
 
@@ -38,8 +38,8 @@ def test_composed_processes_and_core_give_identical_encoder_traces(ros_domain: i
     processes = run_processes(experiment, tmp_path / "processes")
     assert composed.ok and processes.ok, (composed.message, processes.message)
     assert composed.steps == processes.steps == 200
-    a = read_record(tmp_path / "composed", TASK, "force")
-    b = read_record(tmp_path / "processes", TASK, "force")
+    a = read_record(tmp_path / "composed", TASK, "effort")
+    b = read_record(tmp_path / "processes", TASK, "effort")
     core = simulate(experiment)
     assert a.encoder.shape == (201, 2)
     assert_array_equal(a.encoder, b.encoder)
@@ -72,7 +72,7 @@ def test_command_delay_parameter_matches_the_core_loop(ros_domain: int, tmp_path
     experiment = load_experiment(path)
     result = run_composed(experiment, tmp_path / "bag")
     assert result.ok, result.message
-    recorded = read_record(tmp_path / "bag", TASK, "force")
+    recorded = read_record(tmp_path / "bag", TASK, "effort")
     core = simulate(experiment)
     assert_array_equal(recorded.effort, core.effort)
     assert_array_equal(recorded.effort[1], np.zeros(2))
@@ -80,7 +80,7 @@ def test_command_delay_parameter_matches_the_core_loop(ros_domain: int, tmp_path
 
 
 @pytest.mark.parametrize("name, command_kind", [("stewart_sine_cascade_lag", "voltage"),
-                                                ("veloce_p2p_affpd", "torque")])
+                                                ("veloce_p2p_affpd", "effort")])
 def test_other_robots_agree_across_layouts(ros_domain: int, tmp_path: Path, name: str,
                                            command_kind: str) -> None:
     """Stewart (voltages, 10 kHz) and VELOCE (torques, 10 kHz) give the core loop's traces."""

@@ -23,7 +23,7 @@ class RogueController(Node):
 
     def __init__(self, context: Context) -> None:
         super().__init__("rogue", context=context)
-        self.pub = self.create_publisher(JointState, topics.command_topic("force"), 10)
+        self.pub = self.create_publisher(JointState, topics.command_topic("effort"), 10)
         self.create_subscription(JointState, topics.ENCODER_STATE, self.on_state, 10)
         self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.on_diag, 10)
         self.warnings: list[str] = []
@@ -57,11 +57,95 @@ def test_bad_commands_are_held_and_reported(ros_domain: int) -> None:
         for _ in range(20):
             executor.spin_once(timeout_sec=0.05)
         assert plant.outcome is not None and plant.outcome[1] == "done"
-        assert plant.pipeline.rejected == 2
+        assert plant.rejected_commands == 2
         assert any("NaN" in w for w in rogue.warnings)
-        assert any("3 values, expected 2" in w for w in rogue.warnings)
+        assert any("2 names but 3 values" in w for w in rogue.warnings)
         assert np.allclose(plant.plant.truth().actuator_effort, [0.0, 0.0])
         rogue.destroy_node()
         plant.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+class NamedController(Node):
+    """Answers every state for the actuators ``names`` (in that order) with ``force(name)``
+    [N]; optionally adds an actuator the robot does not have, or sets one twice."""
+
+    def __init__(self, context: Context, node_name: str, names: list[str],
+                 force: dict[str, float], extra: str = "") -> None:
+        super().__init__(node_name, context=context)
+        self.names, self.force, self.extra = names, force, extra
+        self.pub = self.create_publisher(JointState, topics.command_topic("effort"), 10)
+        self.create_subscription(JointState, topics.ENCODER_STATE, self.on_state, 10)
+
+    def on_state(self, msg: JointState) -> None:
+        names = self.names + ([self.extra] if self.extra else [])
+        command = JointState(header=msg.header, name=names)
+        command.effort = [self.force.get(n, 0.0) for n in names]
+        self.pub.publish(command)
+
+
+def run_plant_with(ros_domain: int, controllers) -> PlantNode:  # noqa: ANN001 (factories)
+    """Run 5 ms of the planar experiment with the plant and the given controller nodes."""
+    context = Context()
+    rclpy.init(context=context, domain_id=ros_domain)
+    try:
+        plant = PlantNode(context=context, parameter_overrides=[
+            Parameter("experiment", value=EXPERIMENT), Parameter("duration_s", value=0.005),
+            Parameter("min_state_subscribers", value=len(controllers)),
+            Parameter("command_timeout_s", value=3.0)])
+        nodes = [make(context) for make in controllers]
+        executor = EventsExecutor(context=context)
+        for node in (plant, *nodes):
+            executor.add_node(node)
+        executor.spin_until_future_complete(plant.done, timeout_sec=30.0)
+        for node in nodes:
+            node.destroy_node()
+        plant.destroy_node()
+        return plant
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
+FORCE = {"d1": 0.7, "d3": -0.4}
+
+
+def test_a_controller_listing_its_joints_in_reverse_drives_the_right_motors(
+        ros_domain: int) -> None:
+    """Commands are matched by name: (d3, d1) order applies 0.7 N to d1 and -0.4 N to d3."""
+    plant = run_plant_with(ros_domain, [
+        lambda c: NamedController(c, "reverse", ["d3", "d1"], FORCE)])
+    assert plant.outcome is not None and plant.outcome[1] == "done"
+    np.testing.assert_allclose(plant.plant.truth().actuator_effort, [0.7, -0.4], rtol=0)
+    assert plant.rejected_commands == 0
+
+
+def test_two_controllers_each_owning_a_joint_share_the_robot(ros_domain: int) -> None:
+    """Two nodes, one commanding d1 and one d3, make one command per stamp between them."""
+    plant = run_plant_with(ros_domain, [
+        lambda c: NamedController(c, "left", ["d1"], FORCE),
+        lambda c: NamedController(c, "right", ["d3"], FORCE)])
+    assert plant.outcome is not None and plant.outcome[1] == "done", plant.outcome
+    assert plant.k == 10
+    np.testing.assert_allclose(plant.plant.truth().actuator_effort, [0.7, -0.4], rtol=0)
+
+
+def test_unknown_joint_names_are_rejected_and_held(ros_domain: int) -> None:
+    """A command naming an actuator the robot does not have is rejected (reported, held at
+    the last safe command) and never applied."""
+    plant = run_plant_with(ros_domain, [
+        lambda c: NamedController(c, "stranger", ["d1", "d3"], FORCE, extra="wrist")])
+    assert plant.outcome is not None and plant.outcome[1] == "done"
+    assert plant.rejected_commands == 10
+    np.testing.assert_allclose(plant.plant.truth().actuator_effort, [0.0, 0.0], atol=0)
+
+
+def test_a_joint_claimed_by_two_controllers_is_refused(ros_domain: int) -> None:
+    """Two controllers that both command d1 end the run at step 0 with an error naming the
+    actuator, whichever message comes first; nothing of theirs is applied."""
+    plant = run_plant_with(ros_domain, [
+        lambda c: NamedController(c, "first", ["d1"], FORCE),
+        lambda c: NamedController(c, "second", ["d1", "d3"], {"d1": 9.0, "d3": 9.0})])
+    assert plant.outcome is not None and plant.outcome[0] == b"\x02", plant.outcome
+    assert "actuator d1 is claimed by two controllers" in plant.outcome[1]
+    assert plant.k == 0

@@ -43,7 +43,7 @@ def test_run_records_every_loop_topic_in_each_storage(tmp_path: Path, ros_domain
         (expected_mode, "zstd" if expected_mode else "")
     counts = {t["topic_metadata"]["name"]: t["message_count"]
               for t in info["topics_with_message_count"]}
-    assert counts["/pkm/encoder_state"] == 161 and counts["/pkm/command/force"] == 160
+    assert counts["/pkm/encoder_state"] == 161 and counts["/pkm/command/effort"] == 160
     assert counts["/clock"] == 81 and counts["/pkm/truth/pose"] == 161
     assert counts["/pkm/reference/joint"] >= 2 and counts["/diagnostics"] >= 2
     for entry in info["topics_with_message_count"]:
@@ -54,7 +54,7 @@ def test_run_records_every_loop_topic_in_each_storage(tmp_path: Path, ros_domain
         assert sum(1 for _ in reader.messages()) == info["message_count"]
     experiment = load_experiment("planar_p2p_computed_torque").with_overrides(duration_s=0.08)
     core = simulate(experiment)
-    record = read_record(bag, ("x", "y"), "force")
+    record = read_record(bag, ("x", "y"), "effort")
     assert_array_equal(record.encoder, core.encoder)
     assert_array_equal(record.command[:-1], core.command[:-1])
     assert_array_equal(record.truth_X, core.truth_X)
@@ -144,7 +144,7 @@ def test_refresh_script_regenerates_a_bag_that_regresses(tmp_path: Path, ros_dom
     assert "planar_p2p_pid" in out.stdout and " ok " in out.stdout
     counts = {t["topic_metadata"]["name"]: t["message_count"]
               for t in bag_info(tmp_path / "planar_p2p_pid")["topics_with_message_count"]}
-    assert counts["/pkm/encoder_state"] == 41 and counts["/pkm/command/force"] == 40
+    assert counts["/pkm/encoder_state"] == 41 and counts["/pkm/command/effort"] == 40
     index = (tmp_path / "README.md").read_text()
     assert "| `planar_p2p_pid` | planar2dof, pid, 2000 Hz, 40 steps (20 ms), 40 commands" in index
 

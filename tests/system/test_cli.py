@@ -25,7 +25,7 @@ def test_run_writes_metrics_json_plot_and_a_readable_bag(tmp_path: Path, ros_dom
     assert info["version"] == 9 and info["storage_identifier"] == "mcap"
     topics = {t["topic_metadata"]["name"]: t for t in info["topics_with_message_count"]}
     assert topics["/pkm/encoder_state"]["message_count"] == 401
-    assert topics["/pkm/command/force"]["message_count"] == 400
+    assert topics["/pkm/command/effort"]["message_count"] == 400
     (offered,) = topics["/pkm/encoder_state"]["topic_metadata"]["offered_qos_profiles"]
     assert (offered["reliability"], offered["durability"]) == ("reliable", "transient_local")
 
@@ -125,7 +125,7 @@ def test_end_stop_stops_the_run_and_leaves_a_readable_bag(tmp_path: Path, ros_do
     out = pkm("run", str(path), "--bag", "bag", cwd=tmp_path)
     assert out.returncode == 1, out.stderr
     assert "d1 hit its end stop" in out.stderr
-    record = read_record(tmp_path / "bag", ("x", "y"), "force")
+    record = read_record(tmp_path / "bag", ("x", "y"), "effort")
     assert record.status["level"] == "ERROR"
     assert 10 < len(record.t_s) < 2001
     assert record.truth_q[-1, 0] > 0.0995

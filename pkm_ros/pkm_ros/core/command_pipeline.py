@@ -54,3 +54,84 @@ class CommandPipeline:
     def _reject(self, reason: str) -> None:
         self.rejected += 1
         self.last_rejection = reason
+
+    @property
+    def last_safe(self) -> np.ndarray:
+        """The last command accepted (zero before the first), before the delay line."""
+        return self._safe
+
+
+class CommandAssembler:
+    """One command vector per stamp from the messages of one or several controllers, each
+    naming the actuators it sets, in any order.
+
+    Each distinct list of names is one controller's claim; two claims that share an actuator
+    are a conflict (`claim`), whatever order their messages come in. A message with an unknown
+    name or not as many values as names is rejected as a whole: its known actuators keep
+    ``fallback`` (the last safe command) so the step can go on, and the reason is returned.
+
+    Attributes:
+        values: The command being assembled (every actuator once `complete`).
+        rejected: Messages rejected so far.
+    """
+
+    def __init__(self, actuator_names: tuple[str, ...]) -> None:
+        self.actuator_names = actuator_names
+        self._index = {name: i for i, name in enumerate(actuator_names)}
+        self.values = np.zeros(len(actuator_names))
+        self._set = np.zeros(len(actuator_names), dtype=bool)
+        self._indices: dict[tuple[str, ...], np.ndarray] = {}
+        self.rejected = 0
+
+    def start(self) -> None:
+        """Begin the command of a new stamp."""
+        self._set[:] = False
+
+    @property
+    def complete(self) -> bool:
+        """Every actuator has a value for this stamp."""
+        return bool(self._set.all())
+
+    def missing(self) -> list[str]:
+        """The actuators no message of this stamp has set."""
+        return [n for n, done in zip(self.actuator_names, self._set) if not done]
+
+    def claim(self, names: tuple[str, ...]) -> str:
+        """"" or the conflict of the claim ``names`` with one seen before: an actuator two
+        controllers command."""
+        if names in self._indices:
+            return ""
+        for other in self._indices:
+            shared = [n for n in names if n in other]
+            if shared:
+                return (f"actuator {shared[0]} is claimed by two controllers (commands naming "
+                        f"{list(other)} and {list(names)})")
+        return ""
+
+    def add(self, names: tuple[str, ...], values: np.ndarray, fallback: np.ndarray) -> str:
+        """Take one message's values by name; return "" or why the message was rejected."""
+        indices = self._indices.get(names)
+        if indices is None:
+            unknown = [n for n in names if n not in self._index]
+            known = np.array([self._index[n] for n in names if n in self._index], dtype=int)
+            if unknown or len(set(names)) != len(names):
+                reason = (f"unknown actuator '{unknown[0]}' (expected "
+                          f"{', '.join(self.actuator_names)})" if unknown else
+                          f"an actuator named twice in {list(names)}")
+                return self._reject(known, fallback, reason)
+            indices = self._indices[names] = known
+        if len(values) != len(names):
+            return self._reject(indices, fallback,
+                                f"{len(names)} names but {len(values)} values")
+        if self._set[indices].all():
+            return ""  # the same claim again: an answer to a re-published state
+        self.values[indices] = values
+        self._set[indices] = True
+        return ""
+
+    def _reject(self, indices: np.ndarray, fallback: np.ndarray, reason: str) -> str:
+        self.rejected += 1
+        free = indices[~self._set[indices]]
+        self.values[free] = fallback[free]
+        self._set[free] = True
+        return reason

@@ -15,14 +15,31 @@ TIMING_MODES = ("lockstep",)
 
 
 @dataclass(frozen=True)
+class ControllerSpec:
+    """One controller of an experiment and the actuators it owns.
+
+    Attributes:
+        name: Its node name (``controller`` when an experiment has one).
+        scheme: Control scheme (module in pkm_ros.core.controllers).
+        gains: Gains mapping (from config/controllers or inline).
+        actuators: The actuator names it commands; None: every actuator.
+    """
+
+    name: str
+    scheme: str
+    gains: dict[str, Any]
+    actuators: tuple[str, ...] | None = None
+
+
+@dataclass(frozen=True)
 class Experiment:
-    """One run of one controller on one robot.
+    """One run of one or several controllers (disjoint actuator sets) on one robot.
 
     Attributes:
         name: Experiment name (file stem).
         robot: Robot name or YAML path.
-        scheme: Control scheme (module in pkm_ros.core.controllers).
-        gains: Controller gains mapping (from config/controllers or inline).
+        scheme: Control scheme of the first controller (module in pkm_ros.core.controllers).
+        gains: Gains mapping of the first controller (from config/controllers or inline).
         trajectory: Trajectory mapping (``type`` + its fields).
         rate_hz: Control rate [Hz].
         duration_s: Simulated time [s].
@@ -31,6 +48,8 @@ class Experiment:
         metrics: Metric settings (bands, windows), used by pkm_ros.core.metrics.
         paper: The paper's figures to print beside ours.
         source: File it was read from.
+        controllers: Every controller (the first is ``scheme``/``gains``); empty: one
+            controller named ``controller`` owning every actuator.
     """
 
     name: str
@@ -45,6 +64,11 @@ class Experiment:
     metrics: dict[str, Any] = field(default_factory=dict)
     paper: dict[str, Any] = field(default_factory=dict)
     source: Path | None = None
+    controllers: tuple[ControllerSpec, ...] = ()
+
+    def controller_specs(self) -> tuple[ControllerSpec, ...]:
+        """The experiment's controllers (one owning every actuator unless it lists them)."""
+        return self.controllers or (ControllerSpec("controller", self.scheme, self.gains),)
 
     @property
     def period_ns(self) -> int:
@@ -147,6 +171,19 @@ def _experiment_data(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]
         raise ConfigError(f"{path.stem}.extends: {base} extends itself (directly or not)")
     inherited = _experiment_data(base_path, (path.resolve(), *chain))
     inherited.pop("name", None)
+    # The paper's figures belong to the experiment they were measured on: a variant (other
+    # gains, waypoints, encoders) is comparable only if it says so, with `paper: inherit` or
+    # `paper: {inherit: true, ...}` (its keys then override the parent's, e.g. the source).
+    parent_paper = inherited.pop("paper", None) or {}
+    paper = data.get("paper")
+    if paper == "inherit":
+        data = {**data, "paper": parent_paper}
+    elif isinstance(paper, dict) and paper.get("inherit") is True:
+        data = {**data, "paper": _merged(parent_paper, {k: v for k, v in paper.items()
+                                                        if k != "inherit"})}
+    for one, other in (("controller", "controllers"), ("controllers", "controller")):
+        if one in data:
+            inherited.pop(other, None)
     return _merged(inherited, data)
 
 
@@ -154,7 +191,8 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
     """Read ``config/experiments/<name>.yaml`` (or a path) into an Experiment.
 
     A file with ``extends: OTHER`` starts from experiment OTHER and overrides what it sets
-    (mappings key by key, e.g. only ``controller.gains``).
+    (mappings key by key, e.g. only ``controller.gains``); it does not inherit OTHER's
+    ``paper:`` figures unless it says ``paper: inherit`` (or ``paper: {inherit: true, ...}``).
     """
     path = resolve("experiments", name_or_path)
     data = _experiment_data(path)
@@ -162,22 +200,7 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
     robot = data.get("robot")
     if not isinstance(robot, str) or not robot:
         raise ConfigError(f"{where}.robot: missing")
-    controller = section(data, "controller", where)
-    scheme = controller.get("scheme")
-    if not isinstance(scheme, str) or not scheme:
-        raise ConfigError(f"{where}.controller.scheme: missing")
-    gains = controller.get("gains")
-    if isinstance(gains, str):
-        gains_path = resolve("controllers", gains)
-        gains_file = load_yaml(gains_path)
-        if gains_file.get("scheme") not in (None, scheme):
-            raise ConfigError(
-                f"{where}.controller.gains: {gains_path.name} is for scheme "
-                f"'{gains_file.get('scheme')}', not '{scheme}'")
-        gains = section(gains_file, "gains", gains_path.stem)
-    elif not isinstance(gains, dict):
-        raise ConfigError(
-            f"{where}.controller.gains: expected a controller config name or a mapping")
+    specs = _controller_specs(data, where)
     timing = data.get("timing", "lockstep")
     if timing not in TIMING_MODES:
         raise ConfigError(f"{where}.timing: expected one of {TIMING_MODES}, got {timing!r}")
@@ -187,8 +210,8 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
     return Experiment(
         name=str(data.get("name", where)),
         robot=robot,
-        scheme=scheme,
-        gains=dict(gains),
+        scheme=specs[0].scheme,
+        gains=dict(specs[0].gains),
         trajectory=embed_program(section(data, "trajectory", where), f"{where}.trajectory"),
         rate_hz=number(data, "rate_hz", where, positive=True),
         duration_s=number(data, "duration_s", where, positive=True),
@@ -197,4 +220,65 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
         metrics=dict(data.get("metrics") or {}),
         paper=dict(data.get("paper") or {}),
         source=path,
+        controllers=specs if data.get("controllers") is not None else (),
     )
+
+
+def _controller_spec(data: Any, where: str, name: str, listed: bool) -> ControllerSpec:
+    """One ``{scheme, gains[, name, actuators]}`` entry, its gains file resolved."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where}: expected a mapping with scheme and gains")
+    scheme = data.get("scheme")
+    if not isinstance(scheme, str) or not scheme:
+        raise ConfigError(f"{where}.scheme: missing")
+    gains = data.get("gains")
+    if isinstance(gains, str):
+        gains_path = resolve("controllers", gains)
+        gains_file = load_yaml(gains_path)
+        if gains_file.get("scheme") not in (None, scheme):
+            raise ConfigError(
+                f"{where}.gains: {gains_path.name} is for scheme "
+                f"'{gains_file.get('scheme')}', not '{scheme}'")
+        gains = section(gains_file, "gains", gains_path.stem)
+    elif not isinstance(gains, dict):
+        raise ConfigError(f"{where}.gains: expected a controller config name or a mapping")
+    actuators = data.get("actuators")
+    if listed:
+        name = data.get("name", name)
+        if not isinstance(name, str) or not name.isidentifier():
+            raise ConfigError(f"{where}.name: expected a node name, got {name!r}")
+        if not isinstance(actuators, list) or not actuators or \
+                not all(isinstance(a, str) for a in actuators):
+            raise ConfigError(f"{where}.actuators: expected a list of actuator names")
+    elif actuators is not None:
+        raise ConfigError(f"{where}.actuators: a single controller owns every actuator; "
+                          "list several under controllers: to split them")
+    return ControllerSpec(name, scheme, dict(gains),
+                          tuple(actuators) if actuators is not None else None)
+
+
+def _controller_specs(data: dict[str, Any], where: str) -> tuple[ControllerSpec, ...]:
+    """``controller:`` (one, every actuator) or ``controllers:`` (a list of disjoint ones;
+    which actuators exist is checked against the robot when the run is built)."""
+    one, several = data.get("controller") is not None, data.get("controllers") is not None
+    if not (one or several):
+        raise ConfigError(f"{where}.controller: missing (or controllers: for several)")
+    if one and several:
+        raise ConfigError(f"{where}: give controller: or controllers:, not both")
+    if one:
+        return (_controller_spec(data["controller"], f"{where}.controller", "controller",
+                                 False),)
+    listed = data["controllers"]
+    if not isinstance(listed, list) or not listed:
+        raise ConfigError(f"{where}.controllers: expected a non-empty list")
+    specs = tuple(_controller_spec(entry, f"{where}.controllers[{i}]", f"controller{i}", True)
+                  for i, entry in enumerate(listed))
+    names = [spec.name for spec in specs]
+    for spec in specs:
+        if names.count(spec.name) > 1:
+            raise ConfigError(f"{where}.controllers: two controllers are named {spec.name}")
+    owned = [a for spec in specs for a in spec.actuators or ()]
+    for actuator in owned:
+        if owned.count(actuator) > 1:
+            raise ConfigError(f"{where}.controllers: actuator {actuator} is claimed twice")
+    return specs

@@ -12,8 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from pkm_ros.core.command_pipeline import CommandPipeline
-from pkm_ros.core.controllers import build_controller
+from pkm_ros.core.controllers import build_slots
 from pkm_ros.core.controllers.base import Controller
+from pkm_ros.core.controllers.slot import ControllerSlot
 from pkm_ros.core.errors import PkmError
 from pkm_ros.core.experiment import Experiment
 from pkm_ros.core.plant.assembly import build_plant
@@ -33,7 +34,12 @@ class RunObjects:
     robot: Robot
     plant: Plant
     trajectory: ReferenceTrajectory
-    controller: Controller
+    slots: list[ControllerSlot]
+
+    @property
+    def controller(self) -> Controller:
+        """The first (for most experiments the only) controller."""
+        return self.slots[0].controller
 
 
 def build_run(experiment: Experiment) -> RunObjects:
@@ -41,16 +47,16 @@ def build_run(experiment: Experiment) -> RunObjects:
     robot = load_robot(experiment.robot)
     trajectory = build_trajectory(experiment.trajectory, robot)
     trajectory.validate(experiment.period_s, experiment.duration_s)
-    controller = build_controller(experiment.scheme, robot, experiment.gains, experiment.period_s)
+    slots = build_slots(experiment.controller_specs(), robot, experiment.period_s)
     plant = build_plant(robot)
     plant.reset(trajectory.start_pose())
-    return RunObjects(robot, plant, trajectory, controller)
+    return RunObjects(robot, plant, trajectory, slots)
 
 
 def simulate(experiment: Experiment, run: RunObjects | None = None) -> RunRecord:
     """Run the experiment in-process and return its record (states 0..N, commands 0..N-1)."""
     run = run or build_run(experiment)
-    robot, plant, trajectory, controller = run.robot, run.plant, run.trajectory, run.controller
+    robot, plant, trajectory, slots = run.robot, run.plant, run.trajectory, run.slots
     n, n_act, n_task = experiment.n_steps, robot.n_actuators, len(robot.task_names)
     period_ns = experiment.period_ns
     rows = n + 1
@@ -76,9 +82,10 @@ def simulate(experiment: Experiment, run: RunObjects | None = None) -> RunRecord
         environment_wrench_names=plant.environment_wrench_names,
         sensor_wrench_names=plant.sensor_wrench_names,
     )
-    state_names = controller.internal_state_names()
+    state_names = tuple(name for slot in slots for name in slot.controller.internal_state_names())
     record.controller_state_names = state_names
     record.controller_state = np.full((rows, len(state_names)), np.nan)
+    u = np.zeros(n_act)
     pipeline = CommandPipeline(n_act, experiment.command_delay_steps)
     dt = experiment.period_s
     record.status = {"level": "OK", "message": "done"}
@@ -90,10 +97,12 @@ def simulate(experiment: Experiment, run: RunObjects | None = None) -> RunRecord
         _record_row(record, k, measurement, plant.truth(), reference)
         if k == last:
             break
-        u = controller.update(t, measurement, reference)
+        for slot in slots:
+            u[slot.indices] = slot.update(t, measurement, reference)
         record.command[k] = u
         if state_names:
-            record.controller_state[k] = controller.internal_state()
+            record.controller_state[k] = np.concatenate(
+                [slot.controller.internal_state() for slot in slots])
         try:
             plant.step(pipeline.push(u), dt)
         except PkmError as error:

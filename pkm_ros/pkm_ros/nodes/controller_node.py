@@ -1,8 +1,11 @@
 """Controller node: one control scheme of pkm_ros.core.controllers on the loop topics.
 
 For the encoder state stamped t_k it waits until the joint reference for t_k has arrived,
-calls ``update(t_k, measurement, reference)`` and publishes the command stamped t_k. Gains
-are ROS parameters, validated by the scheme's config loader on every change.
+calls ``update(t_k, measurement, reference)`` and publishes the command stamped t_k, naming
+the actuators it owns. Gains are ROS parameters, validated by the scheme's config loader on
+every change. An experiment with several controllers (``controllers:``) runs one node per
+entry; ``controller_name`` picks the entry (by default the node's name; an experiment with a
+single controller needs none).
 """
 
 from __future__ import annotations
@@ -17,9 +20,12 @@ from rclpy.parameter import Parameter
 from rclpy.task import Future
 
 from pkm_interfaces_py import cdr, convert, qos, topics
-from pkm_ros.core.controllers import load_scheme
-from pkm_ros.core.errors import PkmError
+from pkm_ros.core.controllers import check_subset, load_scheme
+from pkm_ros.core.controllers.slot import ControllerSlot
+from pkm_ros.core.errors import ConfigError, PkmError
+from pkm_ros.core.experiment import ControllerSpec, Experiment
 from pkm_ros.core.robots import load_robot
+from pkm_ros.core.robots.subset import RobotSubset
 from pkm_ros.core.types import Measurement, Reference
 from pkm_ros.nodes.common import (
     ERROR,
@@ -32,17 +38,37 @@ from pkm_ros.nodes.common import (
 )
 
 
+def controller_spec(experiment: Experiment, name: str) -> ControllerSpec:
+    """The experiment's controller named ``name`` (its only one, whatever the name).
+
+    Raises:
+        ConfigError: Several controllers and none of that name.
+    """
+    specs = experiment.controller_specs()
+    if len(specs) == 1:
+        return specs[0]
+    for spec in specs:
+        if spec.name == name:
+            return spec
+    raise ConfigError(f"controller_name: experiment {experiment.name} has no controller "
+                      f"{name!r} (its controllers: {', '.join(s.name for s in specs)})")
+
+
 class ControllerNode(Node):
     """rclpy adapter around a core Controller."""
 
     def __init__(self, scheme: str | None = None, recording: Recording | None = None,
-                 **kwargs: Any) -> None:
-        super().__init__(f"{scheme}_controller" if scheme else "controller", **kwargs)
+                 name: str | None = None, **kwargs: Any) -> None:
+        super().__init__(name or (f"{scheme}_controller" if scheme else "controller"), **kwargs)
         experiment = declare_experiment(self)
-        scheme = self.declare_parameter("scheme", scheme or experiment.scheme).value
-        self.robot = load_robot(experiment.robot)
+        spec = controller_spec(experiment, self.declare_parameter(
+            "controller_name", self.get_name()).value)
+        scheme = self.declare_parameter("scheme", scheme or spec.scheme).value
+        check_subset(spec)
+        robot = load_robot(experiment.robot)
+        self.robot = robot if spec.actuators is None else RobotSubset(robot, spec.actuators)
         self.scheme = load_scheme(scheme)
-        gains = dict(experiment.gains) if scheme == experiment.scheme else {}
+        gains = dict(spec.gains) if scheme == spec.scheme else {}
         config = self.scheme.config_from_mapping(gains, f"{scheme}.gains", self.robot)
         defaults = self.scheme.config_to_mapping(config)
         self._gain_keys = list(defaults)
@@ -50,6 +76,10 @@ class ControllerNode(Node):
             self.declare_parameter(key, value)
         config = self.scheme.config_from_mapping(self._gain_parameters(), scheme, self.robot)
         self.controller = self.scheme(self.robot, config, experiment.period_s)
+        names = self.robot.actuator_names
+        self.slot = ControllerSlot(spec.name, self.controller,
+                                   np.array([robot.actuator_names.index(n) for n in names]),
+                                   names, robot.n_actuators)
         self.add_on_set_parameters_callback(self.on_set_parameters)
 
         self.period_ns = experiment.period_ns
@@ -58,12 +88,11 @@ class ControllerNode(Node):
         self._references: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._pending: tuple[int, np.ndarray, np.ndarray | None, np.ndarray | None] | None = None
         self._answered_ns = -1
-        n = self.robot.n_actuators
-        self._command_cdr = cdr.JointStateCdr(self.robot.actuator_names, 0, 0, n)
+        self._command_cdr = cdr.JointStateCdr(names, 0, 0, len(names))
         self._command_data = b""
-        self._measurement = Measurement(position=np.zeros(n))
+        self._measurement = Measurement(position=np.zeros(robot.n_actuators))
         self.command_pub = LoopPublisher(self, convert.JointState,
-                                         topics.command_topic(self.robot.command_kind), qos.LOOP,
+                                         topics.command_topic(robot.command_kind), qos.LOOP,
                                          recording)
         self.diagnostics = Diagnostics(self, recording)
         state_names = self.controller.internal_state_names()
@@ -146,7 +175,7 @@ class ControllerNode(Node):
         self._measurement.velocity = velocity
         self._measurement.current = current
         try:
-            u = self.controller.update(t_ns * 1e-9, self._measurement, reference)
+            u = self.slot.update(t_ns * 1e-9, self._measurement, reference)
         except PkmError as error:
             self.diagnostics.report(ERROR, f"t = {t_ns * 1e-9:.6f} s: {error}", t_ns=t_ns)
             return

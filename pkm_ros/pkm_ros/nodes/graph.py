@@ -49,16 +49,21 @@ class GraphResult:
 def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mcap",
                     compression: str = "none",
                     recorder_subscribes: bool = True) -> dict[str, dict[str, Any]]:
-    """ROS parameters of each node of the graph (identical in both layouts, except that an
+    """ROS parameters of each node of the graph by node name: plant, trajectory, one per
+    controller (its spec's name), recorder (identical in both layouts, except that an
     in-process recorder does not subscribe to the encoder state)."""
     assert experiment.source is not None
     common = {"experiment": str(experiment.source.resolve()), "rate_hz": experiment.rate_hz,
               "duration_s": experiment.duration_s}
+    specs = experiment.controller_specs()
+    recorder = 1 if bag else 0
     params: dict[str, dict[str, Any]] = {
-        "plant": {**common, "min_state_subscribers": 2 if bag and recorder_subscribes else 1,
-                  "min_diagnostics_subscribers": 3 if bag else 2},
+        "plant": {**common,
+                  "min_state_subscribers": len(specs) + (recorder if recorder_subscribes else 0),
+                  "min_diagnostics_subscribers": len(specs) + 1 + recorder},
         "trajectory": dict(common),
-        "controller": {**common, "scheme": experiment.scheme},
+        **{spec.name: {**common, "controller_name": spec.name, "scheme": spec.scheme}
+           for spec in specs},
     }
     if bag is not None:
         params["recorder"] = {**common, "bag_path": str(bag), "storage": storage,
@@ -88,12 +93,13 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
             recorder = RecorderNode(in_process=True, context=context,
                                     parameter_overrides=overrides("recorder")) \
                 if bag is not None else None
-            controller = ControllerNode(experiment.scheme, recorder, context=context,
-                                        parameter_overrides=overrides("controller"))
+            controllers = [ControllerNode(spec.scheme, recorder, name=spec.name, context=context,
+                                          parameter_overrides=overrides(spec.name))
+                           for spec in experiment.controller_specs()]
             trajectory = TrajectoryNode(recorder, context=context,
                                         parameter_overrides=overrides("trajectory"))
             plant = PlantNode(recorder, context=context, parameter_overrides=overrides("plant"))
-            nodes = [n for n in (recorder, controller, trajectory, plant) if n is not None]
+            nodes = [n for n in (recorder, *controllers, trajectory, plant) if n is not None]
             executor = EventsExecutor(context=context)
             for node in nodes:
                 executor.add_node(node)
@@ -119,10 +125,12 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
     processes: dict[str, subprocess.Popen[bytes]] = {}
     log_dir = Path(bag).parent if bag is not None else None
     try:
-        for name in ("recorder", "controller", "trajectory", "plant"):
+        controllers = [spec.name for spec in experiment.controller_specs()]
+        for name in ("recorder", *controllers, "trajectory", "plant"):
             if name not in params:
                 continue
-            command = [sys.executable, "-m", _NODE_MODULES[name], "--ros-args"]
+            module = _NODE_MODULES["controller" if name in controllers else name]
+            command = [sys.executable, "-m", module, "--ros-args", "-r", f"__node:={name}"]
             for key, value in params[name].items():
                 command += ["-p", f"{key}:={_ros_arg(value)}"]
             processes[name] = subprocess.Popen(command, stdout=subprocess.PIPE,

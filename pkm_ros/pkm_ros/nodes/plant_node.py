@@ -21,7 +21,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from pkm_interfaces_py import cdr, convert, qos, topics
-from pkm_ros.core.command_pipeline import CommandPipeline
+from pkm_ros.core.command_pipeline import CommandAssembler, CommandPipeline
 from pkm_ros.core.errors import PkmError
 from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.robots import load_robot
@@ -62,6 +62,7 @@ class PlantNode(Node):
         self.plant = build_plant(self.robot)
         self.plant.reset(trajectory.start_pose())
         self.pipeline = CommandPipeline(self.robot.n_actuators, int(delay))
+        self.assembler = CommandAssembler(self.robot.actuator_names)
         self.period_ns = experiment.period_ns
         self.period_s = experiment.period_s
         self.n_steps = experiment.n_steps
@@ -125,24 +126,45 @@ class PlantNode(Node):
         idle = now - self._last_progress
         if idle > self.command_timeout_s:
             self.finish(ERROR, f"no command for t = {self.k * self.period_s:.6f} s within "
-                               f"{self.command_timeout_s:g} s")
+                               f"{self.command_timeout_s:g} s (missing: "
+                               f"{', '.join(self.assembler.missing())})")
         elif idle > self.resend_after_s * (self._resends + 1):
             self._resends += 1
             self.state_pub.publish(self._state_data)
 
+    @property
+    def rejected_commands(self) -> int:
+        """Command messages rejected so far (malformed, unknown names, NaN or inf)."""
+        return self.pipeline.rejected + self.assembler.rejected
+
+    def _report_rejection(self, reason: str) -> None:
+        self.diagnostics.report(
+            WARN, f"command at t = {self.k * self.period_s:.6f} s rejected: {reason}; holding "
+                  "the last safe command", {"rejected_commands": str(self.rejected_commands)},
+            self.k * self.period_ns)
+
     def on_command(self, msg: JointState) -> None:
-        """Apply the command for the current step and advance one period."""
+        """Take one controller's command for the current step by actuator name; once every
+        actuator has one, apply it and advance one period."""
         if not self.started or self.done.done():
+            return
+        names = tuple(msg.name)
+        conflict = self.assembler.claim(names)
+        if conflict:
+            self.finish(ERROR, f"t = {self.k * self.period_s:.6f} s: {conflict}")
             return
         if convert.stamp_ns(msg.header.stamp) != self.k * self.period_ns:
             return  # a stale duplicate (answer to a re-published state) or from the future
+        reason = self.assembler.add(names, convert.as_numpy(msg.effort), self.pipeline.last_safe)
+        if reason:
+            self._report_rejection(reason)
+        if not self.assembler.complete:
+            return
         rejected = self.pipeline.rejected
-        applied = self.pipeline.push(convert.as_numpy(msg.effort))
+        applied = self.pipeline.push(self.assembler.values)
+        self.assembler.start()
         if self.pipeline.rejected != rejected:
-            self.diagnostics.report(
-                WARN, f"command at t = {self.k * self.period_s:.6f} s rejected: "
-                      f"{self.pipeline.last_rejection}; holding the last safe command",
-                {"rejected_commands": str(self.pipeline.rejected)}, self.k * self.period_ns)
+            self._report_rejection(self.pipeline.last_rejection)
         try:
             self.plant.step(applied, self.period_s)
         except PkmError as error:
@@ -183,7 +205,7 @@ class PlantNode(Node):
             "wall_s": f"{time.perf_counter() - self._wall_start:.6f}",
             "final_stamp_ns": str(self.k * self.period_ns),
             "steps": str(self.k),
-            "rejected_commands": str(self.pipeline.rejected),
+            "rejected_commands": str(self.rejected_commands),
             "max_loop_closure_gap_m": f"{self.max_loop_gap_m:.3e}",
             **self.plant.summary(),
         }, self.k * self.period_ns)

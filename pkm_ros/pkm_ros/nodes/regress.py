@@ -43,7 +43,6 @@ from pkm_ros.core.robots import load_robot
 from pkm_ros.nodes.common import close_nodes, ros_context
 
 EXTERNAL = "external"
-_UNITS = {"force": " N", "torque": " N*m", "voltage": " V"}
 
 
 class RegressError(PkmError):
@@ -76,6 +75,8 @@ class RegressNode(Node):
         super().__init__("pkm_regress", **kwargs)
         self._stream = stream
         self._command_topic = topics.command_topic(command_kind)
+        self._recorded_commands = {self._command_topic,
+                                   *topics.LEGACY_COMMAND_TOPICS.get(command_kind, ())}
         self._final_ns = final_stamp_ns
         self._names = list(actuator_names)
         self._timeout_s = timeout_s
@@ -106,7 +107,7 @@ class RegressNode(Node):
         }
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS,
                                                      qos.DIAGNOSTICS)
-        for kind in ("force", "torque", "voltage"):
+        for kind in ("effort", "voltage"):
             topic = topics.command_topic(kind)
             self.create_subscription(JointState, topic, self._on_command_for(topic),
                                      qos.COMMAND_READER, raw=True)
@@ -132,7 +133,7 @@ class RegressNode(Node):
             if waiting is not None and t_ns > waiting:
                 self._peeked = item
                 break
-            if topic == self._command_topic:
+            if topic in self._recorded_commands:
                 if t_ns not in self._expected:
                     self._expected[t_ns] = raw
                     self._match(t_ns)
@@ -319,9 +320,9 @@ def _run(bag: Path, experiment: Experiment, robot: Any, timeout_s: float,
     from rclpy.experimental import EventsExecutor
     from rclpy.parameter import Parameter
 
-    command = topics.command_topic(robot.command_kind)
     wanted = {topics.ENCODER_STATE, topics.REFERENCE_JOINT, topics.REFERENCE_TASK,
-              topics.CLOCK, command}
+              topics.CLOCK, topics.command_topic(robot.command_kind),
+              *topics.LEGACY_COMMAND_TOPICS.get(robot.command_kind, ())}
     nodes: list[Node] = []
     with ros_context() as context:
         try:
@@ -370,16 +371,18 @@ def main(args: argparse.Namespace) -> int:
     bag = Path(args.bag)
     result = regress(bag, args.controller, args.experiment, args.timeout)
     comparison = result.comparison
-    line = comparison.summary(_UNITS.get(_command_kind(bag), ""))
+    line = comparison.summary(_command_unit(bag))
     if result.unanswered and comparison.ok:
         line = f"differs: {result.unanswered} recorded commands were never produced"
     print(line)
     return 0 if comparison.ok and not result.unanswered else 1
 
 
-def _command_kind(bag: Path) -> str:
+def _command_unit(bag: Path) -> str:
+    """" N", " N*m", " V" or " N or N*m": the unit of the bag's robot's commands."""
     robot = custom_data(bag).get(ROBOT, "")
     try:
-        return load_robot(robot).command_kind if robot else ""
+        units = sorted(set(load_robot(robot).command_units)) if robot else []
     except PkmError:
         return ""
+    return (" " + " or ".join(units)) if units else ""

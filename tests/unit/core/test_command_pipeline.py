@@ -41,3 +41,48 @@ def test_negative_delay_is_refused() -> None:
     """A negative delay is a configuration error."""
     with pytest.raises(ValueError, match="delay"):
         CommandPipeline(2, delay_steps=-1)
+
+
+def test_assembler_places_values_by_name_in_any_order() -> None:
+    """(d3, d1) values land on d1 and d3; the command is complete once both are set."""
+    from pkm_ros.core.command_pipeline import CommandAssembler
+
+    assembler = CommandAssembler(("d1", "d3"))
+    assert assembler.add(("d3",), np.array([-1.0]), np.zeros(2)) == ""
+    assert not assembler.complete and assembler.missing() == ["d1"]
+    assert assembler.add(("d1",), np.array([2.0]), np.zeros(2)) == ""
+    assert assembler.complete
+    np.testing.assert_array_equal(assembler.values, [2.0, -1.0])
+    assembler.start()
+    assert assembler.missing() == ["d1", "d3"]
+
+
+def test_assembler_rejects_unknown_names_and_wrong_lengths_holding_the_fallback() -> None:
+    """A message with an unknown name or a length mismatch sets its known actuators to the
+    fallback and says why; a message naming nothing known sets nothing."""
+    from pkm_ros.core.command_pipeline import CommandAssembler
+
+    assembler = CommandAssembler(("d1", "d3"))
+    fallback = np.array([0.5, -0.5])
+    assert "unknown actuator 'wrist'" in assembler.add(("d1", "wrist"), np.ones(2), fallback)
+    assert "2 names but 3 values" in assembler.add(("d3", "d1"), np.ones(3), fallback)
+    np.testing.assert_array_equal(assembler.values, [0.5, -0.5])
+    assert assembler.complete and assembler.rejected == 2
+    assembler.start()
+    assembler.add(("gripper",), np.ones(1), fallback)
+    assert assembler.missing() == ["d1", "d3"]
+
+
+def test_assembler_finds_two_controllers_claiming_one_actuator() -> None:
+    """Claims (d1,) and (d3, d1) conflict on d1, in either order; a repeat of a claim and
+    disjoint claims do not."""
+    from pkm_ros.core.command_pipeline import CommandAssembler
+
+    for first, second in ((("d1",), ("d3", "d1")), (("d3", "d1"), ("d1",))):
+        assembler = CommandAssembler(("d1", "d3"))
+        assert assembler.claim(first) == ""
+        assembler.add(first, np.zeros(len(first)), np.zeros(2))
+        assert "actuator d1 is claimed by two controllers" in assembler.claim(second)
+    assembler = CommandAssembler(("d1", "d3"))
+    assembler.add(("d1",), np.zeros(1), np.zeros(2))
+    assert assembler.claim(("d1",)) == "" and assembler.claim(("d3",)) == ""

@@ -71,7 +71,7 @@ def test_extending_experiment_overrides_only_what_it_sets(tmp_path: Path) -> Non
     names, merges mappings key by key and is named by its own file."""
     variant = tmp_path / "variant.yaml"
     variant.write_text("extends: veloce_p2p_affpd\ncontroller:\n  gains: veloce_affpd_separated\n"
-                       "paper:\n  source: mine\n")
+                       "paper:\n  inherit: true\n  source: mine\n")
     base = load_experiment("veloce_p2p_affpd")
     experiment = load_experiment(variant)
     assert experiment.name == "variant"
@@ -80,6 +80,16 @@ def test_extending_experiment_overrides_only_what_it_sets(tmp_path: Path) -> Non
     assert experiment.gains["adaptation_filter_hz"] == 20.0
     assert experiment.paper["source"] == "mine"
     assert experiment.paper["rmse_t_cm"] == base.paper["rmse_t_cm"]
+
+
+def test_a_variant_does_not_inherit_the_papers_figures_unless_it_says_so(
+        tmp_path: Path) -> None:
+    """A variant with other waypoints has no paper figures; `paper: inherit` takes them."""
+    variant = tmp_path / "other_moves.yaml"
+    variant.write_text("extends: veloce_p2p_pd\ntrajectory:\n  segment_duration_s: 0.4\n")
+    assert load_experiment(variant).paper == {}
+    variant.write_text("extends: veloce_p2p_pd\npaper: inherit\n")
+    assert load_experiment(variant).paper == load_experiment("veloce_p2p_pd").paper
 
 
 def test_extends_cycles_and_bad_values_are_refused(tmp_path: Path) -> None:

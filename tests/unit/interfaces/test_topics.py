@@ -21,6 +21,10 @@ def test_only_the_plants_done_or_error_ends_the_run(name, message, level, expect
 
 
 def test_unknown_command_kind_is_refused() -> None:
-    """A command kind other than force, torque, voltage names the accepted ones."""
-    with pytest.raises(ValueError, match="force, torque, voltage"):
-        topics.command_topic("current")
+    """A command interface other than effort and voltage names the accepted ones (the old
+    force and torque topics are for reading old bags only)."""
+    with pytest.raises(ValueError, match="effort, voltage"):
+        topics.command_topic("force")
+    assert topics.command_topic("effort") == "/pkm/command/effort"
+    assert topics.LEGACY_COMMAND_TOPICS["effort"] == ("/pkm/command/force",
+                                                      "/pkm/command/torque")

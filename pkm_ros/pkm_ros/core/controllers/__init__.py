@@ -7,11 +7,18 @@ bench find it by name through `load_scheme`.
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from pkm_ros.core.controllers.base import Controller
+from pkm_ros.core.controllers.slot import ControllerSlot
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.robots.base import Robot
+from pkm_ros.core.robots.subset import RobotSubset
+
+if TYPE_CHECKING:
+    from pkm_ros.core.experiment import ControllerSpec
 
 
 def load_scheme(scheme: str) -> type[Controller]:
@@ -30,8 +37,41 @@ def load_scheme(scheme: str) -> type[Controller]:
     return controller
 
 
-def build_controller(scheme: str, robot: Robot, gains: dict[str, Any],
+def build_controller(scheme: str, robot: Robot | RobotSubset, gains: dict[str, Any],
                      period_s: float) -> Controller:
-    """Build a scheme's controller for ``robot`` from a gains mapping (controller YAML)."""
+    """Build a scheme's controller for ``robot`` (or the subset of it the controller owns)
+    from a gains mapping (controller YAML)."""
     cls = load_scheme(scheme)
     return cls(robot, cls.config_from_mapping(gains, f"{scheme}.gains", robot), period_s)
+
+
+def check_subset(spec: ControllerSpec) -> None:
+    """Refuse a subset of the actuators for a scheme whose law needs the whole robot."""
+    if spec.actuators is not None and not load_scheme(spec.scheme).drives_subsets:
+        raise ConfigError(f"controller {spec.name}: scheme {spec.scheme} drives every "
+                          "actuator of the robot, not a subset")
+
+
+def build_slots(specs: tuple[ControllerSpec, ...], robot: Robot,
+                period_s: float) -> list[ControllerSlot]:
+    """Every controller of an experiment in its slot.
+
+    Raises:
+        ConfigError: An unknown actuator, an actuator no controller owns, or a scheme that
+            cannot drive a subset.
+    """
+    slots, owned = [], []
+    for spec in specs:
+        names = spec.actuators or robot.actuator_names
+        view: Robot | RobotSubset = robot if spec.actuators is None else \
+            RobotSubset(robot, spec.actuators)
+        check_subset(spec)
+        controller = build_controller(spec.scheme, view, spec.gains, period_s)
+        indices = np.array([robot.actuator_names.index(n) for n in names], dtype=int)
+        slots.append(ControllerSlot(spec.name, controller, indices, tuple(names),
+                                    robot.n_actuators))
+        owned += names
+    missing = [n for n in robot.actuator_names if n not in owned]
+    if missing:
+        raise ConfigError(f"no controller owns actuator {missing[0]} of {robot.name}")
+    return slots

@@ -177,6 +177,7 @@ class OpenLoopController(Controller[OpenLoopConfig]):
     """
 
     scheme = "open_loop"
+    drives_subsets = True  # one signal per actuator: any subset of them
     _laws: tuple[Callable[[float], float], ...]  # per actuator, set by set_config
 
     @classmethod

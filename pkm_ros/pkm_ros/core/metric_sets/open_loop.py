@@ -48,10 +48,12 @@ class Units(NamedTuple):
     command: str
 
 
+# (actuator unit, command unit) -> reporting units; the effort applied at a voltage-driven
+# joint is the screw's force (the Stewart legs).
 UNITS = {
-    "force": Units("um", 1e6, "m/s", "N", "N"),
-    "torque": Units("mrad", 1e3, "rad/s", "N m", "N m"),
-    "voltage": Units("mrad", 1e3, "rad/s", "N", "V"),
+    ("m", "N"): Units("um", 1e6, "m/s", "N", "N"),
+    ("rad", "N*m"): Units("mrad", 1e3, "rad/s", "N m", "N m"),
+    ("rad", "V"): Units("mrad", 1e3, "rad/s", "N", "V"),
 }
 
 
@@ -60,20 +62,21 @@ def _key(name: str, unit: str) -> str:
     return f"{name}_{unit.lower().replace('/', '_').replace(' ', '_')}"
 
 
-def units(command_kind: str) -> Units:
-    """The reporting units of a robot whose actuators take ``command_kind``.
+def units(robot: Any) -> Units:
+    """The reporting units of a robot, from its actuator and command units.
 
     Raises:
-        ConfigError: An unknown command kind.
+        ConfigError: Actuators of mixed units, or units this set has no scale for.
     """
-    if command_kind not in UNITS:
-        raise ConfigError(f"metrics: no open_loop units for command kind {command_kind!r}")
-    return UNITS[command_kind]
+    kinds = set(zip(robot.actuator_units, robot.command_units))
+    if len(kinds) != 1 or next(iter(kinds)) not in UNITS:
+        raise ConfigError(f"metrics: no open_loop units for actuators in {sorted(kinds)}")
+    return UNITS[kinds.pop()]
 
 
 def compute(experiment: Any, trajectory: Any, record: RunRecord) -> dict[str, Any]:
     """The open-loop metrics of a whole run."""
-    values, _ = open_loop_window_metrics(record, units(trajectory.robot.command_kind),
+    values, _ = open_loop_window_metrics(record, units(trajectory.robot),
                                          float(record.t_s[-1]))
     return values
 
@@ -81,7 +84,7 @@ def compute(experiment: Any, trajectory: Any, record: RunRecord) -> dict[str, An
 def compute_window(experiment: Any, trajectory: Any,
                    record: RunRecord) -> tuple[dict[str, Any], dict[str, str]]:
     """The open-loop metrics ``record`` supports, and why the others are missing."""
-    return open_loop_window_metrics(record, units(trajectory.robot.command_kind),
+    return open_loop_window_metrics(record, units(trajectory.robot),
                                     float(experiment.duration_s))
 
 
@@ -94,7 +97,7 @@ def plot(experiment: Any, trajectory: Any, record: RunRecord, path: Path) -> Non
     """Truth actuator displacements and velocities, and the command, over time."""
     from pkm_ros.core.plots import open_loop_figure
 
-    u = units(trajectory.robot.command_kind)
+    u = units(trajectory.robot)
     open_loop_figure(record, u.displacement, u.displacement_scale, u.velocity, u.command, path,
                      f"{experiment.name} ({experiment.rate_hz:g} Hz)")
 

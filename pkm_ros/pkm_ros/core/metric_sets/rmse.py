@@ -161,9 +161,15 @@ def compare_lines(names: list[str], metrics: dict[str, Any], experiments: list[A
 
 
 def _cell(value: float | None, width: int, style: str) -> str:
+    """One right-aligned column of ``width`` with a blank before it, so that a wide or
+    negative figure (an improvement of -198916 %) never runs into its neighbour."""
     if value is None:
-        return f"{'-':>{width}}"
-    return f"{value:>{width}.4{style}}" if style == "e" else f"{value:>{width}.1f}"
+        text = "-"
+    else:
+        text = f"{value:.4e}" if style == "e" else f"{value:.1f}"
+        if len(text) > width - 1:
+            text = f"{value:.3g}"
+    return " " + text.rjust(width - 1)
 
 
 def compare_plot(experiments: list[Any], executions: list[Any], path: Path) -> None:

@@ -21,10 +21,10 @@ from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.mechanism import Mechanism
 from pkm_ros.core.plant.dc_motor import DcMotorBallScrew, dc_motor_from_mapping
 
-# type -> (joint kind, command kind, effort unit)
+# type -> (joint kind, command interface, effort unit)
 ACTUATOR_TYPES = {
-    "force_source": ("prismatic", "force", "N"),
-    "direct_drive": ("revolute", "torque", "N*m"),
+    "force_source": ("prismatic", "effort", "N"),
+    "direct_drive": ("revolute", "effort", "N*m"),
     "dc_motor_ball_screw": ("prismatic", "voltage", "N"),
 }
 
@@ -88,7 +88,7 @@ class ActuatorGroup:
     Attributes:
         indices: Their positions in the command vector.
         part: The model (EffortSource or DcMotorBallScrew).
-        command_kind: ``force``, ``torque`` or ``voltage``.
+        command_kind: ``effort`` (N or N*m) or ``voltage`` (V).
     """
 
     indices: np.ndarray
@@ -162,14 +162,14 @@ class ActuatorBank:
         effort: Joint effort of every actuator [N or N*m] (overwritten by latch/advance).
         current: Motor currents [A] where every actuator has a motor model, else None.
         voltage: Applied voltages [V] likewise, else None.
-        command_kind: What the command vector holds (one kind per robot for now).
+        command_kind: The command interface, ``effort`` or ``voltage`` (one per robot).
     """
 
     def __init__(self, groups: list[ActuatorGroup], n: int) -> None:
         kinds = {g.command_kind for g in groups}
         if len(kinds) != 1:
-            raise ConfigError(f"plant.actuators: mixed command kinds {sorted(kinds)} are not "
-                              "supported on one command topic")
+            raise ConfigError(f"plant.actuators: mixed command interfaces {sorted(kinds)} (effort"
+                              " and voltage actuators on one robot) are not supported")
         self.command_kind = kinds.pop()
         self.groups = groups
         self._single = groups[0].part if len(groups) == 1 else None

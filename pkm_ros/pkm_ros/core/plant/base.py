@@ -16,7 +16,7 @@ class Plant(ABC):
 
     Attributes:
         n_actuators: Length of the command vector ``u``.
-        command_kind: ``force`` [N], ``torque`` [N*m] or ``voltage`` [V].
+        command_kind: ``effort`` [N or N*m] or ``voltage`` [V].
         motor_current_names: Names of ``Truth.motor_current``'s entries (none without
             electrics).
         internal_force_names: Names of ``Truth.internal_force``'s entries.

@@ -17,7 +17,10 @@ class Robot(ABC):
         name: Robot name (the YAML file stem).
         actuator_names: One name per actuated joint, in command order.
         task_names: Names of the task-space coordinates (x, y, z, roll, pitch, yaw / theta_z).
-        command_kind: What the actuators take: ``force`` [N], ``torque`` [N*m], ``voltage`` [V].
+        command_kind: The command interface: ``effort`` [N on prismatic, N*m on revolute
+            actuators] or ``voltage`` [V].
+        actuator_units: Unit of each actuator coordinate (``m`` or ``rad``).
+        command_units: Unit of each actuator's command (``N``, ``N*m`` or ``V``).
         actuator_lower: Lower actuator limits [m or rad].
         actuator_upper: Upper actuator limits [m or rad].
         plant_section: The robot YAML's ``plant`` mapping (the parts the plant assembles).
@@ -27,6 +30,8 @@ class Robot(ABC):
     actuator_names: tuple[str, ...]
     task_names: tuple[str, ...]
     command_kind: str
+    actuator_units: tuple[str, ...]
+    command_units: tuple[str, ...]
     actuator_lower: np.ndarray
     actuator_upper: np.ndarray
     plant_section: dict[str, Any]

@@ -85,7 +85,9 @@ class Planar2Dof(Robot):
     """Kinematics and the paper's dynamic model of the seed 001 stage."""
 
     task_names = ("x", "y")
-    command_kind = "force"
+    command_kind = "effort"
+    actuator_units = ("m", "m")
+    command_units = ("N", "N")
 
     def __init__(self, name: str, params: Planar2DofParameters,
                  plant_section: dict[str, Any] | None = None) -> None:
@@ -268,7 +270,7 @@ class Planar2Dof(Robot):
 
         return Mechanism(
             model=model, constraints=constraints, actuator_names=self.actuator_names,
-            actuated_joints=("d1", "d3"), actuator_units=("m", "m"),
+            actuated_joints=("d1", "d3"), actuator_units=self.actuator_units,
             actuator_ratio=np.ones(2), joint_home=np.zeros(2),
             joint_lower=self.actuator_lower.copy(), joint_upper=self.actuator_upper.copy(),
             task_names=self.task_names, state_from_task=state_from_task,

@@ -141,6 +141,8 @@ class Stewart(Robot):
 
     task_names = TASK_NAMES
     command_kind = "voltage"
+    actuator_units = ("rad",) * 6  # motor shaft angles
+    command_units = ("V",) * 6
 
     def __init__(self, name: str, params: StewartParameters,
                  plant_section: dict[str, Any] | None = None) -> None:
@@ -407,7 +409,7 @@ class Stewart(Robot):
 
         return Mechanism(
             model=model, constraints=structure.constraints, actuator_names=self.actuator_names,
-            actuated_joints=tuple(f"leg{i}" for i in range(6)), actuator_units=("rad",) * 6,
+            actuated_joints=tuple(f"leg{i}" for i in range(6)), actuator_units=self.actuator_units,
             actuator_ratio=np.full(6, self.k_rad_per_m), joint_home=np.full(6, self.l_home_m),
             joint_lower=np.full(6, self.leg_lower_m), joint_upper=np.full(6, self.leg_upper_m),
             task_names=self.task_names, state_from_task=state_from_task,

@@ -215,7 +215,9 @@ class Veloce(Robot):
     """
 
     task_names = ("x", "y", "z", "theta_z")
-    command_kind = "torque"
+    command_kind = "effort"
+    actuator_units = ("rad",) * 4
+    command_units = ("N*m",) * 4
     parameter_names = PARAMETER_NAMES  # order of Phi (eq 4)
 
     def __init__(self, name: str, params: VeloceParameters, payload: Payload | None = None,
@@ -595,7 +597,7 @@ class Veloce(Robot):
         return Mechanism(
             model=model, constraints=constraints, actuator_names=self.actuator_names,
             actuated_joints=tuple(model.names[j] for j in layout.arms),
-            actuator_units=("rad",) * 4, actuator_ratio=np.ones(4), joint_home=np.zeros(4),
+            actuator_units=self.actuator_units, actuator_ratio=np.ones(4), joint_home=np.zeros(4),
             joint_lower=self.actuator_lower.copy(), joint_upper=self.actuator_upper.copy(),
             task_names=self.task_names, state_from_task=state_from_task,
             task_from_state=task_from_state, check_pose=self.check_workspace)

@@ -22,8 +22,16 @@ EXPERIMENT = SimpleNamespace(name="ol", duration_s=DURATION_S, rate_hz=2000.0,
                              metrics={"kind": "open_loop"})
 
 
-def trajectory(command_kind: str) -> SimpleNamespace:
-    return SimpleNamespace(robot=SimpleNamespace(command_kind=command_kind), duration_s=0.0)
+UNITS = {"force": ("m", "N"), "torque": ("rad", "N*m"), "voltage": ("rad", "V"),
+         "current": ("rad", "A")}
+
+
+def trajectory(kind: str) -> SimpleNamespace:
+    """A stand-in trajectory on a 2-actuator robot of linear (force), rotary (torque) or
+    voltage-driven actuators."""
+    actuator, command = UNITS[kind]
+    robot = SimpleNamespace(actuator_units=(actuator,) * 2, command_units=(command,) * 2)
+    return SimpleNamespace(robot=robot, duration_s=0.0)
 
 
 def record(task_names: tuple[str, ...] = ("x", "y")) -> RunRecord:
@@ -94,8 +102,9 @@ def test_a_truncated_record_keeps_the_peaks_only() -> None:
 
 
 def test_unknown_command_kind_is_refused() -> None:
-    """A robot whose command kind has no units table is a ConfigError naming the kind."""
-    with pytest.raises(ConfigError, match="command kind 'current'"):
+    """A robot whose actuator and command units have no scale here is a ConfigError naming
+    them."""
+    with pytest.raises(ConfigError, match=r"no open_loop units for actuators in \[\('rad', 'A'\)\]"):
         open_loop.compute(EXPERIMENT, trajectory("current"), record())
 
 

@@ -106,3 +106,13 @@ def test_needed_window_is_the_trajectory_window() -> None:
         (0.0, 6.0)
     chosen = SimpleNamespace(duration_s=0.01, metrics={"start_s": 1.0, "end_s": 2.0})
     assert rmse.needed_window_s(chosen, trajectory) == (1.0, 2.0)
+
+
+def test_compare_columns_keep_a_blank_before_negative_and_wide_figures() -> None:
+    """A -198916 % improvement prints as its own blank-separated column (no "--198916.1"
+    run-in, a wider figure in 3 significant digits), and scientific cells keep their width."""
+    from pkm_ros.core.metric_sets.rmse import _cell
+
+    row = _cell(None, 9, "f") + _cell(-198916.1, 9, "f") + _cell(-12.5, 9, "f")
+    assert row == "        -" + " -1.99e+05" + "    -12.5"
+    assert [len(_cell(v, 12, "e")) for v in (None, 2.85e-5, -3.1e12)] == [12, 12, 12]

@@ -36,7 +36,7 @@ def test_effort_source_refuses_non_positive_limits() -> None:
 def test_one_mapping_makes_one_group_of_every_actuator() -> None:
     """A single mapping covers all actuators, with its command kind."""
     groups = actuator_groups({"type": "force_source", "effort_limit": limit(40.0)}, "a", PLANAR)
-    assert len(groups) == 1 and groups[0].command_kind == "force"
+    assert len(groups) == 1 and groups[0].command_kind == "effort"
     assert groups[0].indices.tolist() == [0, 1]
 
 

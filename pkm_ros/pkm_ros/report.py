@@ -97,10 +97,13 @@ def print_metrics(experiment: Experiment, trajectory: ReferenceTrajectory, recor
         metrics = {**metrics, "partial": {
             "recorded_s": list(result.recorded_s), "duration_s": result.duration_s,
             "needed_s": list(result.needed_s), "unavailable": result.unavailable}}
-    else:
+    elif experiment.paper:
         source = experiment.paper.get("source", "the paper")
         print(metrics_table(f"{experiment.name} (paper figures: {source})", metrics,
                             experiment.paper))
+    else:
+        print(metrics_table(f"{experiment.name} (no paper figures for this experiment)",
+                            metrics, None))
     if metrics_json is not None:
         Path(metrics_json).write_text(json.dumps(metrics, indent=2) + "\n")
     if plot is not None:

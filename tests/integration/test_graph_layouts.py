@@ -96,3 +96,19 @@ def test_other_robots_agree_across_layouts(ros_domain: int, tmp_path: Path, name
         assert_array_equal(recorded.command[:-1], core.command[:-1])
         if core.controller_state_names:
             assert_array_equal(recorded.controller_state[:-1], core.controller_state[:-1])
+
+
+def test_two_controllers_sharing_the_robot_agree_across_layouts(ros_domain: int,
+                                                                tmp_path: Path) -> None:
+    """planar_open_loop_two_controllers (one node per slider) gives, in both layouts and the
+    core loop, the commands and encoder trace of planar_open_loop_force's single controller."""
+    experiment = load_experiment("planar_open_loop_two_controllers")
+    single = simulate(load_experiment("planar_open_loop_force"))
+    core = simulate(experiment)
+    assert_array_equal(core.encoder, single.encoder)
+    for layout, runner in (("composed", run_composed), ("processes", run_processes)):
+        result = runner(experiment, tmp_path / layout)
+        assert result.ok and result.steps == 100, (layout, result.message)
+        recorded = read_record(tmp_path / layout, TASK, "effort")
+        assert_array_equal(recorded.encoder, core.encoder)
+        assert_array_equal(recorded.command[:-1], core.command[:-1])

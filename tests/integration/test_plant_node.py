@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -85,7 +87,7 @@ class NamedController(Node):
         self.pub.publish(command)
 
 
-def run_plant_with(ros_domain: int, controllers) -> PlantNode:  # noqa: ANN001 (factories)
+def run_plant_with(ros_domain: int, controllers: list[Callable[[Context], Node]]) -> PlantNode:
     """Run 5 ms of the planar experiment with the plant and the given controller nodes."""
     context = Context()
     rclpy.init(context=context, domain_id=ros_domain)

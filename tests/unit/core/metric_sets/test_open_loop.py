@@ -104,7 +104,8 @@ def test_a_truncated_record_keeps_the_peaks_only() -> None:
 def test_unknown_command_kind_is_refused() -> None:
     """A robot whose actuator and command units have no scale here is a ConfigError naming
     them."""
-    with pytest.raises(ConfigError, match=r"no open_loop units for actuators in \[\('rad', 'A'\)\]"):
+    with pytest.raises(ConfigError,
+                       match=r"no open_loop units for actuators in \[\('rad', 'A'\)\]"):
         open_loop.compute(EXPERIMENT, trajectory("current"), record())
 
 

@@ -129,3 +129,20 @@ def test_end_stop_stops_the_run_and_leaves_a_readable_bag(tmp_path: Path, ros_do
     assert record.status["level"] == "ERROR"
     assert 10 < len(record.t_s) < 2001
     assert record.truth_q[-1, 0] > 0.0995
+
+
+@pytest.mark.parametrize("experiment", ["planar_p2p_computed_torque", "stewart_sine_cascade"])
+def test_metrics_json_is_byte_identical_in_every_layout(tmp_path: Path, ros_domain: int,
+                                                        experiment: str) -> None:
+    """``--metrics-json`` of the core, composed and processes layouts is the same file, byte
+    for byte: every figure, the loop-closure gap and the ratings included, at full precision
+    through the wire."""
+    files = {}
+    for layout in ("core", "composed", "processes"):
+        out = pkm("run", experiment, "--layout", layout, "--duration", "0.02",
+                  "--metrics-json", f"{layout}.json", cwd=tmp_path)
+        assert out.returncode == 0, (layout, out.stderr)
+        files[layout] = (tmp_path / f"{layout}.json").read_bytes()
+    assert files["composed"] == files["core"]
+    assert files["processes"] == files["core"]
+    assert b"max_loop_closure_gap_m" in files["core"]

@@ -24,7 +24,8 @@ class RunRecord:
         truth_q_dot: Exact actuator velocities, (N, n_act).
         effort: Effort applied over [t_k-1, t_k) after delay and saturation (row 0: zero),
             (N, n_act).
-        loop_gap_m: Loop-closure gap [m], (N,) (from a bag: the run's maximum on every row).
+        loop_gap_m: The run's largest loop-closure gap on every row [m], (N,) (the plant
+            tracks the maximum, exactly, without a per-step figure).
         actuator_names: Names of the actuator columns.
         task_names: Names of the task columns.
         status: The plant's end-of-run status: level (OK / ERROR), message, summary values.

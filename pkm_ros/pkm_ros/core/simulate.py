@@ -108,8 +108,10 @@ def simulate(experiment: Experiment, run: RunObjects | None = None) -> RunRecord
         except PkmError as error:
             record.status = {"level": "ERROR", "message": f"t = {(k + 1) * dt:.6f} s: {error}"}
             last = k + 1
+    max_gap_m = plant.max_loop_closure_gap_m
+    record.loop_gap_m[:] = max_gap_m  # the run's maximum on every row, as read from a bag
     record.status.update(steps=str(last), rejected_commands=str(pipeline.rejected),
-                         max_loop_closure_gap_m=f"{np.max(record.loop_gap_m[:last + 1]):.3e}",
+                         max_loop_closure_gap_m=repr(max_gap_m),
                          **plant.summary())
     return record.truncated(last + 1) if last < n else record
 
@@ -124,7 +126,6 @@ def _record_row(record: RunRecord, k: int, measurement: Measurement, truth: Trut
     record.truth_q[k] = truth.actuator_position
     record.truth_q_dot[k] = truth.actuator_velocity
     record.effort[k] = truth.actuator_effort
-    record.loop_gap_m[k] = truth.loop_closure_gap_m
     record.motor_current[k] = truth.motor_current
     record.internal_force[k] = truth.internal_force
     record.environment_wrench[k] = truth.environment_wrench

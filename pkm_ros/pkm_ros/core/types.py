@@ -65,7 +65,8 @@ class Truth:
         actuator_velocity: Exact actuator velocities [m/s or rad/s].
         actuator_effort: Effort the actuators applied at their joints over the last substep,
             after saturation [N or N*m].
-        loop_closure_gap_m: Largest loop-closure position error of the closed chain [m].
+        loop_closure_gap_m: Largest loop-closure position error of the samples before this one
+            [m] (`Plant.max_loop_closure_gap_m` includes the present sample).
         motor_current: Motor currents [A] where the actuators have electrics, else empty.
         internal_force: Loop-closure (constraint) forces, three per closure [N], in each
             closure's joint-1 frame (`Plant.internal_force_names`).

@@ -72,7 +72,6 @@ class PlantNode(Node):
         self.done = Future()
         self._last_progress = time.monotonic()
         self._resends = 0
-        self.max_loop_gap_m = 0.0
         self._wall_start = time.perf_counter()
         self.outcome: tuple[bytes, str, float] | None = None
 
@@ -195,7 +194,6 @@ class PlantNode(Node):
             publisher.publish(writer.serialize(t_ns, effort=getattr(truth, field)))
         for event in self.plant.pop_events():
             self.diagnostics.report(WARN, f"t = {t_ns * 1e-9:.6f} s: {event}", None, t_ns)
-        self.max_loop_gap_m = max(self.max_loop_gap_m, truth.loop_closure_gap_m)
         if self.k % self.clock_every == 0 or self.k >= self.n_steps:
             self.clock_pub.publish(self._clock_cdr.serialize(t_ns))
 
@@ -206,7 +204,7 @@ class PlantNode(Node):
             "final_stamp_ns": str(self.k * self.period_ns),
             "steps": str(self.k),
             "rejected_commands": str(self.rejected_commands),
-            "max_loop_closure_gap_m": f"{self.max_loop_gap_m:.3e}",
+            "max_loop_closure_gap_m": repr(float(self.plant.max_loop_closure_gap_m)),
             **self.plant.summary(),
         }, self.k * self.period_ns)
         self.outcome = (level, message, time.perf_counter() - self._wall_start)

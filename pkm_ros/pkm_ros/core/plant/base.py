@@ -51,6 +51,11 @@ class Plant(ABC):
     def truth(self) -> Truth:
         """Exact state for metrics only."""
 
+    @property
+    def max_loop_closure_gap_m(self) -> float:
+        """Largest loop-closure gap over every sample so far [m]."""
+        return 0.0
+
     def summary(self) -> dict[str, str]:
         """End-of-run figures beyond the record (e.g. rating violations), as strings."""
         return {}

@@ -21,6 +21,7 @@ Kd = 2 w with w h <= 1 (|R| <= 0.5 at w h = 1).
 from __future__ import annotations
 
 import cmath
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -104,6 +105,9 @@ class ClosedChain:
         tau: Generalized force buffer of the stages [N or N*m per velocity coordinate].
         constraint_force: Stacked loop-closure forces of the last stage (the midpoint) [N],
             three per CONTACT_3D closure, in the closure's joint-1 frame.
+        max_gap_m: Largest loop-closure gap seen at the start of a step that measured it [m]
+            (read from the constraint data of the step's first stage, so it costs no
+            kinematics pass of its own).
     """
 
     def __init__(self, model: pin.Model, constraints: Sequence[pin.RigidConstraintModel],
@@ -130,6 +134,7 @@ class ClosedChain:
         self.tau = np.zeros(model.nv)
         self._v_mid = np.zeros(model.nv)
         self._dv = np.zeros(model.nv)
+        self.max_gap_m = 0.0
         self._gap_data = model.createData()
         self._closures = [(c.joint1_id, c.joint1_placement.translation.copy(), c.joint2_id,
                            c.joint2_placement.translation.copy()) for c in self.constraints]
@@ -145,7 +150,8 @@ class ClosedChain:
         return pin.constraintDynamics(self.model, self.data, q, v, tau, self.constraints,
                                       self.constraint_datas, self.settings)
 
-    def step(self, t_s: float, h: float, force: GeneralizedForce | None) -> None:
+    def step(self, t_s: float, h: float, force: GeneralizedForce | None,
+             measure_gap: bool = False) -> None:
         """One explicit-midpoint substep of length ``h`` [s] from time ``t_s``.
 
         Args:
@@ -154,11 +160,19 @@ class ClosedChain:
             force: ``force(t, q, v, tau)`` writes the generalized force at a stage into
                 ``tau`` (actuators, friction, environment), called at t and t + h/2; None
                 when it depends on neither time nor state: `tau` then holds it.
+            measure_gap: Update ``max_gap_m`` with the gap of the state at the substep's
+                start.
         """
         q, v, tau, dv = self.q, self.v, self.tau, self._dv
         if force is not None:
             force(t_s, q, v, tau)
         a1 = self.acceleration(q, v, tau)
+        if measure_gap:
+            for data in self.constraint_datas:
+                d = data.c1Mc2.translation
+                gap = math.sqrt(float(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
+                if gap > self.max_gap_m:
+                    self.max_gap_m = gap
         v_mid = self._v_mid
         np.multiply(a1, 0.5 * h, out=v_mid)
         v_mid += v

@@ -195,6 +195,7 @@ class ClosedChainPlant(Plant):
                 part.reset()
         self._applied[:] = 0.0
         self.chain.tau[:] = 0.0
+        self.chain.max_gap_m = 0.0
         self._time_s = 0.0
         self._events.clear()
         self._sync()
@@ -312,7 +313,7 @@ class ClosedChainPlant(Plant):
             if force is None:
                 chain.tau[self._v_index] = self._applied
             self._first_stage = True
-            chain.step(t + i * h, h, force)
+            chain.step(t + i * h, h, force, measure_gap=i == 0)
             if self.parts.transmission is not None:
                 self._advance_motor_sides()
             if exact:
@@ -375,13 +376,20 @@ class ClosedChainPlant(Plant):
             actuator_position=self._ratio * (self._joint_q - self._home),
             actuator_velocity=self._ratio * self._joint_v,
             actuator_effort=self._applied.copy(),
-            loop_closure_gap_m=chain.loop_closure_gap(),
+            loop_closure_gap_m=chain.max_gap_m,
             motor_current=current.copy() if current is not None else np.zeros(0),
             internal_force=chain.constraint_force.copy(),
             environment_wrench=np.concatenate([w.wrench for w in self._wrenches])
             if self._wrenches else np.zeros(0),
             sensor_wrench=self._sensor_wrench().copy() if self.sensors else np.zeros(0),
         )
+
+    @property
+    def max_loop_closure_gap_m(self) -> float:
+        """Largest loop-closure gap over every sample so far, the present state included [m]
+        (every step measures its start state on the way; only this one needs a kinematics
+        pass)."""
+        return max(self.chain.max_gap_m, self.chain.loop_closure_gap())
 
     def summary(self) -> dict[str, str]:
         """The ratings' end-of-run figures (steps over, peak ratio, its actuator)."""

@@ -30,6 +30,26 @@ YAML (``friction_from_mapping``), one number or one per actuator, e.g. for prism
     bristle_damping:   {value: 316.2,  unit: "N*s/m", source: "..."}   # sigma1 >= 0
 
 (revolute joints: N*m, rad/s, N*m*s/rad, N*m/rad).
+
+Position- and direction-dependent Coulomb level (an identified friction table, e.g. seed 003's
+two straight lines per motor, one per direction of motion). Instead of ``coulomb`` and
+``static`` the mapping then gives::
+
+    coulomb_positive:        {value: 0.15,   unit: "N*m",     source: "..."}  # level at q0, v >= 0
+    coulomb_negative:        {value: 0.10,   unit: "N*m",     source: "..."}  # level at q0, v < 0
+    coulomb_slope_positive:  {value: 0.113,  unit: "N*m/rad", source: "..."}  # d level / dq, v >= 0
+    coulomb_slope_negative:  {value: -0.129, unit: "N*m/rad", source: "..."}  # d level / dq, v < 0
+    coulomb_position_offset: {value: 0.47,   unit: rad,       source: "..."}  # q0 (default 0)
+    coulomb_min:             {value: 0.02,   unit: "N*m",     source: "..."}  # level floor, > 0
+    coulomb_max:             {value: 0.50,   unit: "N*m",     source: "..."}  # level ceiling
+    static_excess:           {value: 0.05,   unit: "N*m",     source: "..."}  # Fs - Fc >= 0
+
+so that Fc(q, v) = clip(coulomb_dir + coulomb_slope_dir (q - q0), coulomb_min, coulomb_max)
+with dir the sign of v, and g(v) = Fc(q, v) + static_excess exp(-(v / vs)^2). The level enters
+only through g, which the bristle rate divides |v| by: at v = 0 the rate is 0 whichever branch
+is read, so the model stays continuous in v and well-posed at rest. The plant calls
+`LuGreFriction.set_position` with the joint positions before each substep's `advance` and
+`effort`; without a table the call changes nothing.
 """
 
 from __future__ import annotations
@@ -64,6 +84,33 @@ class FrictionConfig:
     viscous: np.ndarray
     bristle_stiffness: np.ndarray
     bristle_damping: np.ndarray
+    table: CoulombTable | None = None
+
+
+@dataclass(frozen=True)
+class CoulombTable:
+    """A Coulomb level depending on the joint position and the direction of motion.
+
+    With a table, `FrictionConfig.coulomb` holds its floor ``minimum`` and `FrictionConfig.static`
+    the floor plus the static excess (Fs - Fc), so the bounds derived from them stay valid.
+
+    Attributes:
+        positive: Level at q0 for v >= 0 [N or N*m].
+        negative: Level at q0 for v < 0 [N or N*m].
+        slope_positive: d level / dq for v >= 0 [N/m or N*m/rad].
+        slope_negative: d level / dq for v < 0 [N/m or N*m/rad].
+        position_offset: q0 [m or rad].
+        minimum: Floor of the level, > 0 [N or N*m].
+        maximum: Ceiling of the level, >= minimum [N or N*m].
+    """
+
+    positive: np.ndarray
+    negative: np.ndarray
+    slope_positive: np.ndarray
+    slope_negative: np.ndarray
+    position_offset: np.ndarray
+    minimum: np.ndarray
+    maximum: np.ndarray
 
 
 def friction_from_mapping(data: dict[str, Any], where: str, n: int, effort_unit: str,
@@ -83,6 +130,9 @@ def friction_from_mapping(data: dict[str, Any], where: str, n: int, effort_unit:
             Fc, vs or sigma0 is not > 0; or Fs < Fc (naming ``where.key``).
     """
     damping_unit = f"{effort_unit}*s/{position_unit}"
+    if "coulomb_positive" in data:
+        return _table_friction_from_mapping(data, where, n, effort_unit, speed_unit,
+                                            position_unit)
     units = {"coulomb": effort_unit, "static": effort_unit, "stribeck_velocity": speed_unit,
              "viscous": damping_unit, "bristle_stiffness": f"{effort_unit}/{position_unit}",
              "bristle_damping": damping_unit}
@@ -95,6 +145,46 @@ def friction_from_mapping(data: dict[str, Any], where: str, n: int, effort_unit:
         raise ConfigError(f"{where}.static: must be >= coulomb ({values['coulomb']}), "
                           f"got {values['static']}")
     return FrictionConfig(**values)
+
+
+def _table_friction_from_mapping(data: dict[str, Any], where: str, n: int, effort_unit: str,
+                                 speed_unit: str, position_unit: str) -> FrictionConfig:
+    """The table form of `friction_from_mapping` (keys in the module docstring)."""
+    for key in ("coulomb", "static"):
+        if key in data:
+            raise ConfigError(f"{where}.{key}: not allowed with a Coulomb table "
+                              "(coulomb_positive ...): use coulomb_min/max and static_excess")
+    damping_unit = f"{effort_unit}*s/{position_unit}"
+    slope_unit = f"{effort_unit}/{position_unit}"
+    units = {"coulomb_positive": effort_unit, "coulomb_negative": effort_unit,
+             "coulomb_slope_positive": slope_unit, "coulomb_slope_negative": slope_unit,
+             "coulomb_min": effort_unit, "coulomb_max": effort_unit,
+             "static_excess": effort_unit, "stribeck_velocity": speed_unit,
+             "viscous": damping_unit, "bristle_stiffness": slope_unit,
+             "bristle_damping": damping_unit}
+    signed = ("coulomb_positive", "coulomb_negative", "coulomb_slope_positive",
+              "coulomb_slope_negative")
+    values = {key: physical_per_joint(data, key, unit, where, n,
+                                      minimum=None if key in signed else 0.0)
+              for key, unit in units.items()}
+    offset = physical_per_joint(data, "coulomb_position_offset", position_unit, where, n,
+                                minimum=None, default=0.0)
+    for key in ("coulomb_min", "stribeck_velocity", "bristle_stiffness"):
+        if np.any(values[key] <= 0.0):
+            raise ConfigError(f"{where}.{key}: values must be > 0, got {values[key]}")
+    if np.any(values["coulomb_max"] < values["coulomb_min"]):
+        raise ConfigError(f"{where}.coulomb_max: must be >= coulomb_min "
+                          f"({values['coulomb_min']}), got {values['coulomb_max']}")
+    table = CoulombTable(
+        positive=values["coulomb_positive"], negative=values["coulomb_negative"],
+        slope_positive=values["coulomb_slope_positive"],
+        slope_negative=values["coulomb_slope_negative"], position_offset=offset,
+        minimum=values["coulomb_min"], maximum=values["coulomb_max"])
+    return FrictionConfig(
+        coulomb=table.minimum, static=table.minimum + values["static_excess"],
+        stribeck_velocity=values["stribeck_velocity"], viscous=values["viscous"],
+        bristle_stiffness=values["bristle_stiffness"],
+        bristle_damping=values["bristle_damping"], table=table)
 
 
 class LuGreFriction:
@@ -125,15 +215,53 @@ class LuGreFriction:
         self._work = np.zeros(n)
         self._positive = np.zeros(n, dtype=bool)
         self._effort = np.zeros(n)
+        # with a table the level follows set_position; its floor bounds g from below
+        self._level_positive = np.array(c.coulomb, dtype=float)
+        self._level_negative = np.array(c.coulomb, dtype=float)
+        self._level = np.array(c.coulomb, dtype=float)
+        self._forward = np.zeros(n, dtype=bool)
+        if c.table is not None:
+            self.set_position(c.table.position_offset)
         # max_v |d(|v| / g(v))/dv| <= 1/Fc + (2/e) (Fs - Fc) / Fc^2, since g >= Fc and
-        # 2 u^2 exp(-u^2) <= 2/e; with |sigma0 z| <= Fs this bounds sigma1 d(dz/dt)/dv.
+        # 2 u^2 exp(-u^2) <= 2/e; with |sigma0 z| <= max g (Fs, or the table's ceiling plus
+        # the static excess) this bounds sigma1 d(dz/dt)/dv.
         slope = 1.0 / c.coulomb + 2.0 / math.e * self._drop / c.coulomb**2
-        self._damping_bound = c.viscous + c.bristle_damping * (1.0 + c.static * slope)
+        peak = c.static if c.table is None else c.table.maximum + self._drop
+        self._damping_bound = c.viscous + c.bristle_damping * (1.0 + peak * slope)
         self._damping_bound.flags.writeable = False
 
     def reset(self) -> None:
         """Relax the bristles (z = 0)."""
         self.bristle[:] = 0.0
+
+    def set_position(self, position: np.ndarray) -> None:
+        """Read the Coulomb table at the joint positions (no effect without a table).
+
+        The levels hold until the next call; the plant calls it before each substep's
+        `advance` and `effort` with the joint positions at the substep's start.
+
+        Args:
+            position: Joint positions q [m or rad], one per actuator.
+        """
+        table = self.config.table
+        if table is None:
+            return
+        offset = np.subtract(position, table.position_offset, out=self._work)
+        for level, base, slope in ((self._level_positive, table.positive, table.slope_positive),
+                                   (self._level_negative, table.negative, table.slope_negative)):
+            np.multiply(offset, slope, out=level)
+            level += base
+            np.clip(level, table.minimum, table.maximum, out=level)
+
+    def coulomb_level(self, velocity: np.ndarray) -> np.ndarray:
+        """Fc at the last `set_position` for the direction of ``velocity`` (v >= 0 reads the
+        positive branch) [N or N*m] (a view overwritten by the next call)."""
+        if self.config.table is None:
+            return self._coulomb
+        np.greater_equal(velocity, 0.0, out=self._forward)
+        np.copyto(self._level, self._level_negative)
+        np.copyto(self._level, self._level_positive, where=self._forward)
+        return self._level
 
     def _stribeck_and_rate(self, velocity: np.ndarray) -> None:
         """g(v) into ``_g`` and the bristle rate sigma0 |v| / g(v) [1/s] into ``_rate``."""
@@ -143,7 +271,7 @@ class LuGreFriction:
         np.negative(g, out=g)
         np.exp(g, out=g)
         g *= self._drop
-        g += self._coulomb
+        g += self.coulomb_level(velocity)
         np.abs(velocity, out=rate)
         rate *= self._sigma0
         rate /= g

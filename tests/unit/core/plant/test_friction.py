@@ -212,3 +212,103 @@ def test_non_positive_step_is_refused() -> None:
     """advance with dt <= 0 raises ConfigError."""
     with pytest.raises(ConfigError, match="friction step"):
         LuGreFriction(config(2)).advance(np.zeros(2), 0.0)
+
+
+# -- position- and direction-dependent Coulomb level (seed 003's table) -------------------------
+TABLE_SRC = "seed 003 section 2 (motor 1 table, q read in deg)"
+TABLE: dict[str, Any] = {
+    "coulomb_positive": {"value": 0.15, "unit": "N*m", "source": TABLE_SRC},
+    "coulomb_negative": {"value": 0.10, "unit": "N*m", "source": TABLE_SRC},
+    "coulomb_slope_positive": {"value": 0.11312, "unit": "N*m/rad", "source": TABLE_SRC},
+    "coulomb_slope_negative": {"value": -0.12851, "unit": "N*m/rad", "source": TABLE_SRC},
+    "coulomb_position_offset": {"value": 0.4, "unit": "rad", "source": SRC},
+    "coulomb_min": {"value": 0.02, "unit": "N*m", "source": SRC},
+    "coulomb_max": {"value": 0.2, "unit": "N*m", "source": SRC},
+    "static_excess": {"value": 0.05, "unit": "N*m", "source": SRC},
+    "stribeck_velocity": {"value": 0.01, "unit": "rad/s", "source": SRC},
+    "viscous": {"value": 0.02, "unit": "N*m*s/rad", "source": SRC},
+    "bristle_stiffness": {"value": 1.0e4, "unit": "N*m/rad", "source": SRC},
+    "bristle_damping": {"value": 2.0, "unit": "N*m*s/rad", "source": SRC},
+}
+
+
+def table_friction(**changes: Any) -> LuGreFriction:
+    """One revolute joint with the table above (entries replaced by ``changes``)."""
+    data = {**copy.deepcopy(TABLE), **changes}
+    return LuGreFriction(friction_from_mapping(data, "h4.friction", 1, "N*m", "rad/s", "rad"))
+
+
+def sliding_effort(friction: LuGreFriction, q: float, v: float) -> float:
+    """Friction effort after 2 s of steady sliding at v (bristles converged) at position q."""
+    friction.reset()
+    friction.set_position(np.array([q]))
+    speed = np.array([v])
+    for _ in range(2000):
+        friction.advance(speed, 1e-3)
+    return float(friction.effort(speed)[0])
+
+
+@pytest.mark.parametrize(("q", "v"), [(0.4, 0.5), (0.4, -0.5), (0.9, 0.5), (0.9, -0.5),
+                                      (-0.3, 0.5), (1.5, -0.5)])
+def test_table_level_depends_on_position_and_direction(q: float, v: float) -> None:
+    """Steady sliding gives -(sign v) clip(c_dir + s_dir (q - q0), min, max) - sigma2 v."""
+    branch = ("positive" if v > 0 else "negative")
+    level = TABLE[f"coulomb_{branch}"]["value"] + TABLE[f"coulomb_slope_{branch}"]["value"] * (
+        q - 0.4)
+    level = min(max(level, 0.02), 0.2)
+    expected = -math.copysign(level, v) - 0.02 * v
+    assert_allclose(sliding_effort(table_friction(), q, v), expected, rtol=1e-9)
+
+
+def test_table_effort_is_continuous_through_zero_velocity() -> None:
+    """With the bristle state fixed, F(v) tends to the same value from both sides of v = 0
+    although the two branches' levels differ (the level only scales the rate |v| / g)."""
+    friction = table_friction()
+    friction.set_position(np.array([0.9]))
+    friction.bristle[:] = 1e-5
+    left = float(friction.effort(np.array([-1e-9]))[0])
+    right = float(friction.effort(np.array([1e-9]))[0])
+    assert_allclose(left, right, atol=1e-7)
+
+
+def test_table_holds_a_load_below_its_level_without_creep() -> None:
+    """A torque of half the floor-plus-excess level on a 0.01 kg m^2 joint is held: the
+    joint moves less than the presliding deflection (Fs / sigma0) and comes to rest."""
+    friction = table_friction()
+    h, v, x = 1e-5, np.zeros(1), 0.0
+    push = 0.5 * (0.02 + 0.05)
+    for _ in range(100_000):
+        friction.set_position(np.array([0.4 + x]))
+        friction.advance(v, h)
+        v += h * (push + friction.effort(v)) / 0.01
+        x += h * float(v[0])
+    assert abs(x) < 0.2 / 1.0e4 and abs(float(v[0])) < 1e-6
+
+
+def test_set_position_without_a_table_changes_nothing() -> None:
+    """The plain LuGre model ignores set_position (existing behaviour kept)."""
+    friction = LuGreFriction(config(2))
+    friction.bristle[:] = 3e-6
+    before = friction.effort(np.array([1e-3, -2e-3])).copy()
+    friction.set_position(np.array([5.0, -5.0]))
+    assert_allclose(friction.effort(np.array([1e-3, -2e-3])), before, rtol=0, atol=0)
+
+
+def test_table_damping_bound_uses_the_ceiling() -> None:
+    """The bound is sigma2 + sigma1 (1 + (max + excess) (1/min + 2/e excess/min^2))."""
+    slope = 1 / 0.02 + 2 / math.e * 0.05 / 0.02 ** 2
+    assert_allclose(table_friction().damping_bound(), [0.02 + 2.0 * (1 + 0.25 * slope)],
+                    rtol=1e-12)
+
+
+@pytest.mark.parametrize(("changes", "message"), [
+    ({"coulomb": {"value": 0.1, "unit": "N*m", "source": SRC}}, "coulomb: not allowed"),
+    ({"coulomb_min": {"value": 0.0, "unit": "N*m", "source": SRC}}, "coulomb_min"),
+    ({"coulomb_max": {"value": 0.01, "unit": "N*m", "source": SRC}}, "coulomb_max"),
+    ({"static_excess": {"value": -0.1, "unit": "N*m", "source": SRC}}, "static_excess"),
+    ({"coulomb_slope_positive": {"value": 0.1, "unit": "N*m", "source": SRC}},
+     "coulomb_slope_positive.unit")])
+def test_bad_table_parameters_are_refused(changes: dict[str, Any], message: str) -> None:
+    """Each malformed table entry is refused naming its field."""
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        table_friction(**changes)

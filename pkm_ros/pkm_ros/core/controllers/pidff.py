@@ -143,6 +143,7 @@ class PidffController(Controller[PidffConfig]):
 
     scheme = "pidff"
     uses_task_reference = True
+    drives_subsets = True  # each redundancy group is regularised on its own (eq 46)
     regularised: ClassVar[bool] = True
 
     def __init__(self, robot: Robot, config: PidffConfig, period_s: float) -> None:

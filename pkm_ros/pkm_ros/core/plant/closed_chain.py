@@ -135,6 +135,10 @@ class ClosedChain:
         self._v_mid = np.zeros(model.nv)
         self._dv = np.zeros(model.nv)
         self.max_gap_m = 0.0
+        # c1Mc2 of each closure: the relative placement of its two frames, which every
+        # constraint-dynamics call updates in place (held once: iterating the StdVec builds
+        # a Python wrapper per element, 1 us each)
+        self._closure_placements = [data.c1Mc2 for data in list(self.constraint_datas)]
         self._gap_data = model.createData()
         self._closures = [(c.joint1_id, c.joint1_placement.translation.copy(), c.joint2_id,
                            c.joint2_placement.translation.copy()) for c in self.constraints]
@@ -168,11 +172,13 @@ class ClosedChain:
             force(t_s, q, v, tau)
         a1 = self.acceleration(q, v, tau)
         if measure_gap:
-            for data in self.constraint_datas:
-                d = data.c1Mc2.translation
-                gap = math.sqrt(float(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
-                if gap > self.max_gap_m:
-                    self.max_gap_m = gap
+            worst = self.max_gap_m * self.max_gap_m
+            for placement in self._closure_placements:
+                d = placement.translation
+                squared = float(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+                if squared > worst:
+                    worst = squared
+            self.max_gap_m = math.sqrt(worst)
         v_mid = self._v_mid
         np.multiply(a1, 0.5 * h, out=v_mid)
         v_mid += v

@@ -21,37 +21,22 @@ CONTROLLER_STATE = "/pkm/controller/state"  # sensor_msgs/JointState: scheme int
 DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/DiagnosticArray, all nodes, low rate
 
 _COMMAND = {
-    "force": "/pkm/command/force",  # sensor_msgs/JointState effort [N]
-    "torque": "/pkm/command/torque",  # effort [N*m]
-    "voltage": "/pkm/command/voltage",  # effort [V]
+    # sensor_msgs/JointState effort: N on prismatic, N*m on revolute actuators (as JointState
+    # defines effort; a robot may mix them), matched to the actuators by name
+    "effort": "/pkm/command/effort",
+    "voltage": "/pkm/command/voltage",  # effort [V]: motor voltages
 }
+# Command topics of bags recorded before the effort interface (2026-12): read, never written.
+LEGACY_COMMAND_TOPICS = {"effort": ("/pkm/command/force", "/pkm/command/torque")}
 
 
 def command_topic(command_kind: str) -> str:
-    """Command topic for ``force``, ``torque`` or ``voltage`` actuators."""
+    """Command topic for ``effort`` or ``voltage`` actuators."""
     try:
         return _COMMAND[command_kind]
     except KeyError:
         raise ValueError(f"unknown command kind {command_kind!r} (expected one of "
                          f"{', '.join(_COMMAND)})") from None
-
-
-def loop_topics(command_kind: str, truth_channels: tuple[str, ...] = ()) -> dict[str, str]:
-    """Every topic a run records: name -> message type (rosbag2 type string), with the
-    ``truth_channels`` (of TRUTH_CHANNELS) the robot's plant has."""
-    return {
-        CLOCK: "rosgraph_msgs/msg/Clock",
-        ENCODER_STATE: "sensor_msgs/msg/JointState",
-        command_topic(command_kind): "sensor_msgs/msg/JointState",
-        REFERENCE_JOINT: "trajectory_msgs/msg/JointTrajectory",
-        REFERENCE_TASK: "trajectory_msgs/msg/JointTrajectory",
-        TRUTH_POSE: "geometry_msgs/msg/PoseStamped",
-        TRUTH_TWIST: "geometry_msgs/msg/TwistStamped",
-        TRUTH_ACTUATORS: "sensor_msgs/msg/JointState",
-        CONTROLLER_STATE: "sensor_msgs/msg/JointState",
-        DIAGNOSTICS: "diagnostic_msgs/msg/DiagnosticArray",
-        **dict.fromkeys(truth_channels, "sensor_msgs/msg/JointState"),
-    }
 
 
 def is_run_end(name: str, message: str, level: int | bytes) -> bool:

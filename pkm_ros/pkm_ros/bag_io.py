@@ -15,7 +15,7 @@ import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError
 from rosbags.typesys import Stores, get_typestore
 
-from pkm_interfaces_py import topics
+from pkm_interfaces_py import channels, topics
 from pkm_interfaces_py.task_pose import position_quaternion_to_task
 from pkm_ros.core.errors import PkmError
 from pkm_ros.core.record import RunRecord
@@ -86,7 +86,8 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
     per_topic: dict[str, dict[int, object]] = {name: {} for name in wanted}
     names: tuple[str, ...] = ()
     state_names: tuple[str, ...] = ()
-    entries = {topic: () for topic in topics.TRUTH_CHANNELS}  # names of each channel's values
+    effort_channels = channels.plant_effort_channels()
+    entries = {c.topic: () for c in effort_channels}  # names of each channel's values
     reader = open_reader(path)
     try:
         connections = [c for c in reader.connections if c.topic in wanted]
@@ -153,17 +154,10 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
         status=status,
         controller_state=rows(topics.CONTROLLER_STATE, "position", len(state_names)),
         controller_state_names=state_names,
-        motor_current=rows(topics.TRUTH_MOTOR_CURRENT, "effort",
-                           len(entries[topics.TRUTH_MOTOR_CURRENT])),
-        internal_force=rows(topics.TRUTH_INTERNAL_FORCES, "effort",
-                            len(entries[topics.TRUTH_INTERNAL_FORCES])),
-        environment_wrench=rows(topics.TRUTH_ENVIRONMENT_WRENCH, "effort",
-                                len(entries[topics.TRUTH_ENVIRONMENT_WRENCH])),
-        sensor_wrench=rows(topics.TRUTH_SENSOR_WRENCH, "effort",
-                           len(entries[topics.TRUTH_SENSOR_WRENCH])),
-        internal_force_names=entries[topics.TRUTH_INTERNAL_FORCES],
-        environment_wrench_names=entries[topics.TRUTH_ENVIRONMENT_WRENCH],
-        sensor_wrench_names=entries[topics.TRUTH_SENSOR_WRENCH],
+        **{attribute: rows(c.topic, field, len(entries[c.topic]))
+           for c in effort_channels for attribute, field in c.record.items()},
+        **{c.names: entries[c.topic] for c in effort_channels
+           if c.names in RunRecord.__dataclass_fields__},
     )
 
 

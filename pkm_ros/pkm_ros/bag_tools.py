@@ -21,12 +21,14 @@ import numpy as np
 import yaml
 
 from pkm_interfaces_py import topics
+from pkm_interfaces_py.channels import CONTRACT_VERSION
 from pkm_ros.bag_io import BagError, custom_data, messages, open_reader
 from pkm_ros.core.experiment import Experiment, load_experiment
 
 EXPERIMENT_PATH = "pkm/experiment"
 EXPERIMENT_YAML = "pkm/experiment_yaml"
 ROBOT = "pkm/robot"
+CONTRACT = "pkm/contract_version"  # the wire contract the bag was recorded under
 NS = 1_000_000_000
 
 
@@ -39,7 +41,10 @@ def embedded_experiment_yaml(experiment: Experiment) -> str:
     data = {
         "name": experiment.name,
         "robot": robot,
-        "controller": {"scheme": experiment.scheme, "gains": dict(experiment.gains)},
+        **({"controllers": [{"name": s.name, "scheme": s.scheme, "gains": dict(s.gains),
+                             "actuators": list(s.actuators or ())}
+                            for s in experiment.controllers]} if experiment.controllers else
+           {"controller": {"scheme": experiment.scheme, "gains": dict(experiment.gains)}}),
         "trajectory": dict(experiment.trajectory),
         "rate_hz": float(experiment.rate_hz),
         "duration_s": float(experiment.duration_s),
@@ -57,7 +62,8 @@ def experiment_custom_data(experiment: Experiment, robot_name: str) -> dict[str,
     """The rosbag2 custom data the recorder stores."""
     path = str(experiment.source.resolve()) if experiment.source is not None else ""
     return {EXPERIMENT_PATH: path, ROBOT: robot_name,
-            EXPERIMENT_YAML: embedded_experiment_yaml(experiment)}
+            EXPERIMENT_YAML: embedded_experiment_yaml(experiment),
+            CONTRACT: CONTRACT_VERSION}
 
 
 def bag_experiment(bag: Path, workdir: Path) -> tuple[Experiment, Path]:

@@ -23,6 +23,7 @@ def test_run_writes_metrics_json_plot_and_a_readable_bag(tmp_path: Path, ros_dom
     assert (tmp_path / "fig.png").stat().st_size > 10_000
     info = bag_info(tmp_path / "bag")
     assert info["version"] == 9 and info["storage_identifier"] == "mcap"
+    assert info["custom_data"]["pkm/contract_version"] == "2"
     topics = {t["topic_metadata"]["name"]: t for t in info["topics_with_message_count"]}
     assert topics["/pkm/encoder_state"]["message_count"] == 401
     assert topics["/pkm/command/effort"]["message_count"] == 400

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pkm_interfaces_py.channels import plant_effort_channels
 from pkm_ros.core.command_pipeline import CommandPipeline
 from pkm_ros.core.controllers import build_slots
 from pkm_ros.core.controllers.base import Controller
@@ -25,6 +26,9 @@ from pkm_ros.core.robots.base import Robot
 from pkm_ros.core.trajectories import build_trajectory
 from pkm_ros.core.trajectories.base import ReferenceTrajectory
 from pkm_ros.core.types import Measurement, Reference, Truth
+
+# the Truth attributes the registry's plant channels carry, recorded row by row as they are
+TRUTH_EFFORT_FIELDS = tuple(c.value.removeprefix("truth.") for c in plant_effort_channels())
 
 
 @dataclass
@@ -74,13 +78,10 @@ def simulate(experiment: Experiment, run: RunObjects | None = None) -> RunRecord
         loop_gap_m=np.empty(rows),
         actuator_names=robot.actuator_names,
         task_names=robot.task_names,
-        motor_current=np.empty((rows, len(plant.motor_current_names))),
-        internal_force=np.empty((rows, len(plant.internal_force_names))),
-        environment_wrench=np.empty((rows, len(plant.environment_wrench_names))),
-        sensor_wrench=np.empty((rows, len(plant.sensor_wrench_names))),
-        internal_force_names=plant.internal_force_names,
-        environment_wrench_names=plant.environment_wrench_names,
-        sensor_wrench_names=plant.sensor_wrench_names,
+        **{attribute: np.empty((rows, len(getattr(plant, c.names))))
+           for c in plant_effort_channels() for attribute in c.record},
+        **{c.names: getattr(plant, c.names) for c in plant_effort_channels()
+           if c.names in RunRecord.__dataclass_fields__},
     )
     state_names = tuple(name for slot in slots for name in slot.controller.internal_state_names())
     record.controller_state_names = state_names
@@ -126,7 +127,5 @@ def _record_row(record: RunRecord, k: int, measurement: Measurement, truth: Trut
     record.truth_q[k] = truth.actuator_position
     record.truth_q_dot[k] = truth.actuator_velocity
     record.effort[k] = truth.actuator_effort
-    record.motor_current[k] = truth.motor_current
-    record.internal_force[k] = truth.internal_force
-    record.environment_wrench[k] = truth.environment_wrench
-    record.sensor_wrench[k] = truth.sensor_wrench
+    for attribute in TRUTH_EFFORT_FIELDS:
+        getattr(record, attribute)[k] = getattr(truth, attribute)

@@ -16,7 +16,8 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.task import Future
 
-from pkm_interfaces_py import cdr, qos, topics
+from pkm_interfaces_py import cdr, channels, qos, topics
+from pkm_interfaces_py.channels import Channel
 from pkm_ros.core.errors import PkmError
 from pkm_ros.core.experiment import Experiment, load_experiment
 from pkm_ros.core.plant.base import Plant
@@ -40,16 +41,11 @@ def declare_experiment(node: Node) -> Experiment:
     return load_experiment(name).with_overrides(rate_hz=rate or None, duration_s=duration or None)
 
 
-def truth_channels(plant: Plant) -> dict[str, tuple[str, ...]]:
-    """The truth topics ``plant`` has (topics.TRUTH_CHANNELS with at least one entry), each
-    with the names of its entries."""
-    names = {
-        topics.TRUTH_MOTOR_CURRENT: plant.motor_current_names,
-        topics.TRUTH_INTERNAL_FORCES: plant.internal_force_names,
-        topics.TRUTH_ENVIRONMENT_WRENCH: plant.environment_wrench_names,
-        topics.TRUTH_SENSOR_WRENCH: plant.sensor_wrench_names,
-    }
-    return {topic: entries for topic, entries in names.items() if entries}
+def truth_channels(plant: Plant) -> list[tuple[Channel, tuple[str, ...]]]:
+    """The registry's plant truth channels ``plant`` has (at least one entry), each with the
+    names of its entries."""
+    present = [(c, tuple(getattr(plant, c.names))) for c in channels.plant_effort_channels()]
+    return [(c, names) for c, names in present if names]
 
 
 class Recording(Protocol):

@@ -21,6 +21,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from pkm_interfaces_py import cdr, convert, qos, topics
+from pkm_interfaces_py.channels import CONTRACT_VERSION
 from pkm_ros.core.command_pipeline import CommandAssembler, CommandPipeline
 from pkm_ros.core.errors import PkmError
 from pkm_ros.core.plant.assembly import build_plant
@@ -92,15 +93,12 @@ class PlantNode(Node):
                 (JointState, topics.ENCODER_STATE), (JointState, topics.TRUTH_ACTUATORS),
                 (PoseStamped, topics.TRUTH_POSE), (TwistStamped, topics.TRUTH_TWIST),
                 (Clock, topics.CLOCK)))
-        # truth channel -> (the Truth field it carries, its publisher, its CDR writer)
-        fields = {topics.TRUTH_MOTOR_CURRENT: "motor_current",
-                  topics.TRUTH_INTERNAL_FORCES: "internal_force",
-                  topics.TRUTH_ENVIRONMENT_WRENCH: "environment_wrench",
-                  topics.TRUTH_SENSOR_WRENCH: "sensor_wrench"}
+        # the registry's truth channels of this plant: (Truth attribute, publisher, writer)
         self._truth_channels = [
-            (fields[topic], LoopPublisher(self, JointState, topic, qos.LOOP, recording),
+            (channel.value.removeprefix("truth."),
+             LoopPublisher(self, JointState, channel.topic, qos.LOOP, recording),
              cdr.JointStateCdr(entries, 0, 0, len(entries)))
-            for topic, entries in truth_channels(self.plant).items()]
+            for channel, entries in truth_channels(self.plant)]
         self.diagnostics = Diagnostics(self, recording)
         self.create_subscription(JointState, topics.command_topic(self.plant.command_kind),
                                  self.on_command, qos.COMMAND_READER)
@@ -119,7 +117,8 @@ class PlantNode(Node):
                     self.min_diagnostics_subscribers:
                 self.started = True
                 self._wall_start = time.perf_counter()
-                self.diagnostics.report(OK, "started", {"steps": str(self.n_steps)})
+                self.diagnostics.report(OK, "started", {
+                    "steps": str(self.n_steps), "contract_version": CONTRACT_VERSION})
                 self.publish_state()
             return
         idle = now - self._last_progress

@@ -30,7 +30,7 @@ from typing import Any
 from rclpy.node import Node
 from rclpy.task import Future
 
-from pkm_interfaces_py import qos, topics
+from pkm_interfaces_py import channels, qos, topics
 from pkm_ros.bag_tools import experiment_custom_data
 from pkm_ros.bag_writer import DEFAULT_CHUNK_SIZE, open_bag
 from pkm_ros.core.errors import ConfigError
@@ -86,9 +86,9 @@ class RecorderNode(Node):
                                experiment_custom_data(experiment, robot.name), int(chunk_size))
         self.closed = False
         self._sinks: dict[str, Callable[[bytes], None]] = {}
-        channels = tuple(truth_channels(build_plant(robot)))
+        present = tuple(c.topic for c, _ in truth_channels(build_plant(robot)))
         self._types: dict[str, str] = {}
-        for topic, msgtype in topics.loop_topics(robot.command_kind, channels).items():
+        for topic, msgtype in channels.recorded_topics(robot.command_kind, present).items():
             profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP
             topic_id = self.writer.add_topic(topic, msgtype, [qos.offered_qos_for_bag(profile)])
             self._sinks[topic] = self.writer.stamped_writer(topic_id)

@@ -39,7 +39,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "pkm = pkm_ros.cli:main",
+            "pkm = pkm_ros.tools.cli:main",
             "plant = pkm_ros.nodes.plant_node:main",
             "trajectory = pkm_ros.nodes.trajectory_node:main",
             "recorder = pkm_ros.nodes.recorder_node:main",

@@ -2,7 +2,7 @@
 
     .venv/bin/python scripts/bench_plant.py [--repeat 3] [--duration 0.3]
 
-Runs each entry of config/bench.yaml at its rates through `pkm_ros.bench`'s core measurement
+Runs each entry of config/bench.yaml at its rates through `pkm_ros.tools.bench`'s core measurement
 (median of plant.step over up to 2000 steps of the experiment, its controller in the loop) and
 prints the median over ``--repeat`` runs. To compare two versions, run it from both trees in
 turn (e.g. an older commit checked out with ``git worktree add`` and put first on PYTHONPATH).
@@ -13,9 +13,9 @@ from __future__ import annotations
 import argparse
 import statistics
 
-from pkm_ros.bench import _core
 from pkm_ros.core.config import config_dir, load_yaml
 from pkm_ros.core.experiment import load_experiment
+from pkm_ros.tools.bench import _core
 
 
 def main() -> None:

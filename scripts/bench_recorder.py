@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 
-from pkm_ros.nodes.recorder_bench import main
+from pkm_ros.tools.recorder_bench import main
 
 if __name__ == "__main__":
     sys.exit(main())

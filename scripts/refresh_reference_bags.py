@@ -38,9 +38,9 @@ def refresh(name: str, steps: int, out: Path = BAGS) -> tuple[str, str]:
     """Record and verify one reference bag in ``out``; return (status, detail)."""
     from pkm_ros.core.errors import PkmError
     from pkm_ros.core.experiment import load_experiment
-    from pkm_ros.nodes.graph import run_composed
-    from pkm_ros.nodes.regress import regress
-    from pkm_ros.ros_env import DomainLease
+    from pkm_ros.tools.graph import run_composed
+    from pkm_ros.tools.regress import regress
+    from pkm_ros.tools.ros_env import DomainLease
 
     try:
         base = load_experiment(name)
@@ -75,7 +75,7 @@ def refresh(name: str, steps: int, out: Path = BAGS) -> tuple[str, str]:
 
 def describe(bag: Path) -> str:
     """One line about a reference bag, from the bag itself."""
-    from pkm_ros.bag_tools import bag_experiment, bag_topics
+    from pkm_ros.bags.contents import bag_experiment, bag_topics
 
     with tempfile.TemporaryDirectory(prefix="pkm-refbag-") as tmp:
         experiment, _ = bag_experiment(bag, Path(tmp))

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from pkm_ros.ros_env import DomainLease
+from pkm_ros.tools.ros_env import DomainLease
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config"

@@ -9,7 +9,7 @@ from typing import Any
 
 import yaml
 
-PKM = [sys.executable, "-m", "pkm_ros.cli"]
+PKM = [sys.executable, "-m", "pkm_ros.tools.cli"]
 
 
 def pkm(*args: str, cwd: Path, timeout_s: float = 300.0) -> subprocess.CompletedProcess[str]:

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
 
-from pkm_ros.bag_io import read_record
+from pkm_ros.bags.reader import read_record
 from pkm_ros.core.experiment import load_experiment
 from pkm_ros.core.simulate import simulate
-from pkm_ros.nodes.graph import run_composed, run_processes
+from pkm_ros.tools.graph import run_composed, run_processes
 
 TASK = ("x", "y")
 PER_STEP_TOPICS = ("/clock", "/pkm/encoder_state", "/pkm/command/effort", "/pkm/truth/pose",

@@ -84,8 +84,8 @@ def test_sigkill_leaves_the_bag_readable_up_to_its_last_complete_chunk(tmp_path:
     """After SIGKILL every flushed message is read back by two readers; reindex repairs it."""
     from rosbags.rosbag2 import Reader
 
-    from pkm_ros.bag_io import BagError, open_reader
-    from pkm_ros.bag_writer import scan_mcap
+    from pkm_ros.bags.reader import BagError, open_reader
+    from pkm_ros.bags.recovery import scan_mcap
 
     bag = tmp_path / "bag"
     recorder = start_recorder(bag)
@@ -109,7 +109,7 @@ def test_sigkill_leaves_the_bag_readable_up_to_its_last_complete_chunk(tmp_path:
     assert not scan.complete and scan.chunks >= 2
     assert 3000 <= scan.message_count <= 6000
     assert independent_count(mcap) == scan.message_count
-    out = subprocess.run([sys.executable, "-m", "pkm_ros.bag_writer", "reindex", str(bag)],
+    out = subprocess.run([sys.executable, "-m", "pkm_ros.bags.recovery", "reindex", str(bag)],
                          capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stderr
     assert f"recovered {scan.message_count} messages" in out.stdout
@@ -126,7 +126,7 @@ def test_sigkill_of_a_sqlite3_recorder_keeps_its_committed_rows(tmp_path: Path,
     """sqlite3: rows committed by the flush timer survive SIGKILL; reindex writes metadata."""
     from rosbags.rosbag2 import Reader
 
-    from pkm_ros.bag_writer import reindex
+    from pkm_ros.bags.recovery import reindex
 
     bag = tmp_path / "bag"
     recorder = start_recorder(bag, "sqlite3")
@@ -193,7 +193,7 @@ def test_writer_round_trips_through_rosbags_and_mcap(tmp_path: Path, storage: st
     from rosbags.rosbag2 import Reader
 
     from pkm_interfaces_py import qos
-    from pkm_ros.bag_writer import open_bag
+    from pkm_ros.bags import open_bag
 
     messages = [(k * 1000, bytes([0, 1, 0, 0]) + k.to_bytes(4, "little") + bytes(4) + bytes(
         [k % 256]) * (k % 300)) for k in range(5000)]  # a stamp-like prefix, varied sizes

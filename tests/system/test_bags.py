@@ -28,7 +28,7 @@ def test_run_records_every_loop_topic_in_each_storage(tmp_path: Path, ros_domain
     """`pkm run --bag` writes a v9 bag whose loop traces equal the pure-core run bit for bit."""
     from rosbags.rosbag2 import Reader
 
-    from pkm_ros.bag_io import read_record
+    from pkm_ros.bags.reader import read_record
     from pkm_ros.core.experiment import load_experiment
     from pkm_ros.core.simulate import simulate
 
@@ -92,7 +92,7 @@ def test_reference_bags_cover_every_planar_scheme_and_stay_small() -> None:
 @pytest.mark.parametrize("name", REFERENCE_BAGS)
 def test_pkm_regress_on_each_reference_bag_is_identical(name: str, ros_domain: int, capfd) -> None:
     """`pkm regress bags/NAME --controller <its scheme>`: exit 0, every command identical."""
-    from pkm_ros.cli import main
+    from pkm_ros.tools.cli import main
 
     bag = BAGS / name
     info = bag_info(bag)
@@ -112,7 +112,7 @@ def test_pkm_report_on_each_reference_bag_gives_the_metrics_of_its_window(
     """`pkm report bags/NAME`: exit 0; for a bag shorter than its run, the partial notice and
     one line per missing metric; the window's metrics in the table and JSON, and the figure.
     A bag of the whole run (planar_open_loop_force: 50 ms) reports without a notice."""
-    from pkm_ros.cli import main
+    from pkm_ros.tools.cli import main
 
     status = main(["report", str(BAGS / name), "--metrics-json", str(tmp_path / "m.json"),
                    "--plot", str(tmp_path / "m.png")])
@@ -151,7 +151,7 @@ def test_refresh_script_regenerates_a_bag_that_regresses(tmp_path: Path, ros_dom
 
 def test_bench_reports_the_composed_layout_with_and_without_recording(ros_domain: int) -> None:
     """`pkm bench` measures composed_recording beside composed, in the documented JSON shape."""
-    from pkm_ros.bench import run_bench
+    from pkm_ros.tools.bench import run_bench
 
     figures = run_bench(duration_s=0.02, rates_hz=(2000.0,),
                         layouts=("composed", "composed_recording"), only=("planar2dof",))

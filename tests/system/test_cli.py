@@ -118,7 +118,7 @@ def test_bench_json_has_the_documented_shape(tmp_path: Path, ros_domain: int) ->
 def test_end_stop_stops_the_run_and_leaves_a_readable_bag(tmp_path: Path, ros_domain: int,
                                                           write_experiment) -> None:
     """A run driven into an end stop exits 1 naming the event; its bag is complete to that step."""
-    from pkm_ros.bag_io import read_record
+    from pkm_ros.bags.reader import read_record
 
     path = write_experiment("planar_p2p_computed_torque", duration_s=1.0, controller={
         "scheme": "pid", "gains": {"kp": 1.0, "output_lower": [20.0, -1.0],

@@ -52,9 +52,9 @@ def test_report_of_a_bag_cut_mid_run_gives_the_metrics_of_its_window(recorded: P
                                                                      tmp_path: Path) -> None:
     """The run's first 0.1 s without its end status (a killed recorder's bag): exit 0, the
     partial notice, settling and end-point error missing with reasons, the rest computed."""
-    from pkm_ros.bag_io import custom_data
-    from pkm_ros.bag_tools import bag_topics, iter_raw
-    from pkm_ros.bag_writer import open_bag
+    from pkm_ros.bags import open_bag
+    from pkm_ros.bags.contents import bag_topics, iter_raw
+    from pkm_ros.bags.reader import custom_data
 
     source, cut = recorded / "bag", tmp_path / "cut"
     with open_bag(cut, "mcap", "none", custom_data(source)) as writer:
@@ -228,7 +228,7 @@ def _bad_bag(kind: str, recorded: Path, tmp_path: Path) -> Path:
     if kind == "truncated":
         mcap.write_bytes(data[:len(data) // 2])
     elif kind == "corrupt chunk":  # zeros inside the first chunk's records: a CRC mismatch
-        from pkm_ros.bag_writer import _records
+        from pkm_ros.bags.recovery import _records
 
         with open(mcap, "rb") as stream:
             chunk = next(offset for offset, opcode, _ in _records(stream, 8) if opcode == 0x06)
@@ -248,7 +248,7 @@ def _bad_bag(kind: str, recorded: Path, tmp_path: Path) -> Path:
 def test_bad_bags_are_one_line_errors(recorded: Path, tmp_path: Path, ros_domain: int, capfd,
                                       command: str, kind: str, message: str) -> None:
     """A missing, non-bag, truncated, corrupt or unclosed bag: one line, exit 2, no traceback."""
-    from pkm_ros.cli import main
+    from pkm_ros.tools.cli import main
 
     bag = _bad_bag(kind, recorded, tmp_path)
     extra = ["--controller", "pid"] if command == "regress" else []

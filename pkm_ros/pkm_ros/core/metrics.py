@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from pkm_ros.core.capabilities import PlottingMetricSet, WindowedMetricSet
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.record import RunRecord
 
@@ -129,7 +130,7 @@ def window_metrics(experiment: Any, trajectory: Any, record: RunRecord) -> Windo
     """
     module = metric_set(experiment)
     duration_s = float(experiment.duration_s)
-    if hasattr(module, "compute_window"):
+    if isinstance(module, WindowedMetricSet):
         values, unavailable = module.compute_window(experiment, trajectory, record)
         start_s, end_s = module.needed_window_s(experiment, trajectory)
     else:  # a metric set that only knows complete runs
@@ -146,7 +147,7 @@ def window_metrics(experiment: Any, trajectory: Any, record: RunRecord) -> Windo
 def experiment_plot(experiment: Any, trajectory: Any, record: RunRecord, path: Path) -> None:
     """Write the metric set's paper-style figure of one run to ``path`` (PNG)."""
     module = metric_set(experiment)
-    if not hasattr(module, "plot"):
+    if not isinstance(module, PlottingMetricSet):
         raise ConfigError(f"{experiment.name}: metric set '{module.__name__.rsplit('.', 1)[-1]}'"
                           " has no single-run figure")
     module.plot(experiment, trajectory, record, path)

@@ -5,7 +5,7 @@ deserialize/serialize, and bytes rosbags and ROS both decode). In the composed l
 recorder subscribes to nothing but /diagnostics: the loop publishers of its process hand it
 the bytes they publish (``in_process``, see `pkm_ros.nodes.common.LoopPublisher`), which saves
 a DDS delivery and a callback per message. Either way the bytes go through
-`pkm_ros.bag_writer` (one preallocated chunk buffer, nothing accumulated per message).
+`pkm_ros.bags` (one preallocated chunk buffer, nothing accumulated per message).
 Every loop message starts with a stamp (header or Clock), so a message's bag time is its
 sim-time stamp and a bag's time axis is identical across layouts.
 
@@ -14,7 +14,7 @@ The bag stores custom data ``pkm/experiment`` (the experiment file), ``pkm/robot
 
 Crash safety: the open MCAP chunk is closed and handed to the OS when it reaches
 ``chunk_size_bytes`` and at least every ``flush_period_s`` of wall time, so a SIGKILL costs at
-most that much; ``python -m pkm_ros.bag_writer reindex BAG`` recovers the rest. SIGINT closes
+most that much; ``python -m pkm_ros.bags.recovery reindex BAG`` recovers the rest. SIGINT closes
 the bag cleanly (summary and metadata.yaml). After the plant reports the end of the run the
 recorder waits until the topics have been quiet for ``quiet_s`` and closes the bag.
 """
@@ -31,8 +31,9 @@ from rclpy.node import Node
 from rclpy.task import Future
 
 from pkm_interfaces_py import channels, qos, topics
-from pkm_ros.bag_tools import experiment_custom_data
-from pkm_ros.bag_writer import DEFAULT_CHUNK_SIZE, open_bag
+from pkm_ros.bags import open_bag
+from pkm_ros.bags.contents import experiment_custom_data
+from pkm_ros.bags.metadata import DEFAULT_CHUNK_SIZE
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.robots import load_robot

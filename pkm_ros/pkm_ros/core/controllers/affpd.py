@@ -51,6 +51,7 @@ from typing import Any
 
 import numpy as np
 
+from pkm_ros.core.capabilities import HasRegressor, HasTaskRegressor
 from pkm_ros.core.config import number
 from pkm_ros.core.controllers.apd import parameter_vector
 from pkm_ros.core.controllers.base import gain, per_joint
@@ -96,7 +97,7 @@ class AffpdController(JointErrorController[AffpdConfig]):
     uses_task_reference = True  # FK guess / task-space regressor from the task reference
 
     def __init__(self, robot: Robot, config: AffpdConfig, period_s: float) -> None:
-        if not hasattr(robot, "regressor"):
+        if not isinstance(robot, HasRegressor):
             raise ConfigError(f"affpd needs a robot with a regressor (eq 4), '{robot.name}' "
                               "has none")
         n, m = robot.n_actuators, config.initial_phi.size
@@ -107,7 +108,7 @@ class AffpdController(JointErrorController[AffpdConfig]):
         self._gradient = np.zeros(m)
         self._phi = config.initial_phi.copy()
         self._filter: ZohLowPass | None = None
-        self._task_regressor = hasattr(robot, "regressor_task")  # Y from the task pose (no FK)
+        self._task_regressor = isinstance(robot, HasTaskRegressor)  # Y from the pose (no FK)
         names = getattr(robot, "parameter_names", None) or tuple(f"{i}" for i in range(m))
         self._state_names = tuple(f"phi_hat_{name}" for name in names)
         super().__init__(robot, config, period_s)

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from pkm_ros.core.capabilities import HasPassivityTorque
 from pkm_ros.core.controllers.pd import (
     JointErrorController,
     PdConfig,
@@ -78,7 +79,7 @@ class ApdController(JointErrorController[ApdConfig]):
     uses_task_reference = True  # FK guess / task-space regressor from the task reference
 
     def __init__(self, robot: Robot, config: ApdConfig, period_s: float) -> None:
-        if not hasattr(robot, "passivity_torque"):
+        if not isinstance(robot, HasPassivityTorque):
             raise ConfigError(f"apd needs a robot with a paper model (passivity_torque), "
                               f"'{robot.name}' has none")
         super().__init__(robot, config, period_s)

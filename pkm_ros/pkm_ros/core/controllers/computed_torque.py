@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from pkm_ros.core.capabilities import HasJointSpaceModel
 from pkm_ros.core.config import number
 from pkm_ros.core.controllers.base import Controller
 from pkm_ros.core.controllers.estimation import BackwardDifference
@@ -56,9 +57,9 @@ class ComputedTorqueController(Controller[ComputedTorqueConfig]):
     scheme = "computed_torque"
 
     def __init__(self, robot: Robot, config: ComputedTorqueConfig, period_s: float) -> None:
-        for method in ("mass_matrix", "velocity_coupling"):
-            if not hasattr(robot, method):
-                raise ConfigError(f"computed_torque needs a robot with a paper model ({method})")
+        if not isinstance(robot, HasJointSpaceModel):
+            raise ConfigError("computed_torque needs a robot with a paper model (mass_matrix, "
+                              "velocity_coupling)")
         n = robot.n_actuators
         self._velocity = BackwardDifference(n)
         self._integral = np.zeros(n)

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from pkm_ros.core.capabilities import HasInverseDynamics
 from pkm_ros.core.controllers.base import Controller, limits_to_mapping, output_limits, per_joint
 from pkm_ros.core.errors import ConfigError, GainError
 from pkm_ros.core.robots.base import Robot
@@ -70,7 +71,7 @@ class PidController(Controller[PidConfig]):
         feedforward = data.get("feedforward", False)
         if not isinstance(feedforward, bool):
             raise ConfigError(f"{where}.feedforward: expected true or false, got {feedforward!r}")
-        if feedforward and not hasattr(robot, "inverse_dynamics"):
+        if feedforward and not isinstance(robot, HasInverseDynamics):
             raise ConfigError(f"{where}.feedforward: robot '{robot.name}' has no paper model")
         config = PidConfig(
             kp=per_joint(data, "kp", where, n),

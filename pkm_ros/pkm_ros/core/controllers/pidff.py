@@ -230,20 +230,20 @@ class PidffController(Controller[PidffConfig]):
 
     def update(self, t: float, measurement: Measurement, reference: Reference) -> np.ndarray:
         """Saturated command for time t [s] (eq 38, 43-46)."""
-        dt = self._step_period(t, measurement, reference)
         X_d = reference.task_position
-        if X_d.size == 0 or not np.all(np.isfinite(X_d)):
-            raise ControllerInputError("pidff needs a finite task reference (reference.task_*)")
+        if X_d.size == 0 or not (np.all(np.isfinite(X_d))
+                                 and np.all(np.isfinite(reference.task_velocity))
+                                 and np.all(np.isfinite(reference.task_acceleration))):
+            raise ControllerInputError(f"{self.scheme} needs a finite task reference "
+                                       "(reference.task_*)")
+        dt = self._step_period(t, measurement, reference)
         c = self.config
         self._update_bases(X_d)
         regularise = self._project if self.regularised else _identity
         error = reference.position - measurement.position
         step = c.ki * dt * (regularise(error) + c.k_awp * self._excess)
         self._integral[:] = regularise(self._integral + step)
-        if self._primed:
-            derivative = (error - self._previous_error) / dt
-        else:
-            derivative = np.zeros_like(error)
+        derivative = (error - self._previous_error) / dt if self._primed else 0.0 * error
         self._primed = True
         self._previous_error[:] = error
         raw = regularise(c.kp * error + self._integral + c.kd * derivative)

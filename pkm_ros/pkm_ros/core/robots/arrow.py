@@ -59,7 +59,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -357,7 +357,7 @@ class ArrowKinematics:
         """Actuator positions (q1..q6 [m], qT1, qT2 [rad]) for X (eq 7, 8)."""
         pose = self.check_pose(X)
         q = [t[0] for t in self.rows(pose)]
-        return np.array(q + [pose[4], -pose[4]])
+        return np.array([*q, pose[4], -pose[4]])
 
     def module_jacobian(self, pose: tuple[float, ...]) -> np.ndarray:
         """The 6 x 4 module block of J_m at a checked pose."""
@@ -394,8 +394,8 @@ class ArrowKinematics:
             q_dot.append(v[0] + t[2] * v[1] + t[3] * v[2] + t[4] * v[3])
             q_ddot.append(a[0] + t[2] * a[1] + t[3] * a[2] + t[4] * a[3]
                           + gy_dot * v[1] + gz_dot * v[2] + g4_dot * v[3])
-        return (np.array(q + [pose[4], -pose[4]]), np.array(q_dot + [v[4], -v[4]]),
-                np.array(q_ddot + [a[4], -a[4]]))
+        return (np.array([*q, pose[4], -pose[4]]), np.array([*q_dot, v[4], -v[4]]),
+                np.array([*q_ddot, a[4], -a[4]]))
 
     def fk(self, q: Any, guess: Any | None = None) -> np.ndarray:
         """Pose for actuator positions q: Gauss-Newton on eq 7 from ``guess`` (else home),
@@ -439,7 +439,8 @@ class Arrow(Robot):
     command_kind = "effort"  # six forces [N] and two torques [N*m]
     actuator_units = ("m",) * 6 + ("rad",) * 2
     command_units = ("N",) * 6 + ("N*m",) * 2
-    redundancy_groups = {"module": MODULE_NAMES, "turntable": TURNTABLE_NAMES}  # eq 46
+    redundancy_groups: ClassVar[dict[str, tuple[str, ...]]] = {  # regularised apart (eq 46)
+        "module": MODULE_NAMES, "turntable": TURNTABLE_NAMES}
 
     def __init__(self, name: str, params: ArrowParameters, offsets: PlantOffsets | None = None,
                  plant_section: dict[str, Any] | None = None) -> None:

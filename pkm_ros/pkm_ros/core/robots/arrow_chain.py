@@ -187,7 +187,7 @@ def chain_state(kinematics: ArrowKinematics, model: pin.Model, layout: ArrowLayo
     V[layout.xyz_v:layout.xyz_v + 3] = v[:3]
     Q[layout.yaw_q], V[layout.yaw_v] = th, th_dot
     for i, (c, t) in enumerate(zip(kinematics.chains, kinematics.rows(pose))):
-        q, gy, gz, g4, dx, dy, w, h, cl, ell, s = t[0], *t[2:]
+        q, gy, gz, g4, dx, dy, _, h, cl, ell, _ = t[0], *t[2:]
         px, py, _ = c.platform_point_m
         rpx, rpy = cos_t * px - sin_t * py, sin_t * px + cos_t * py
         q_dot = v[0] + gy * v[1] + gz * v[2] + g4 * v[3]

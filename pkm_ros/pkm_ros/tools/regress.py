@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.duration import Duration
 from rclpy.node import Node
@@ -35,14 +36,81 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from pkm_interfaces_py import cdr, qos, topics
-from pkm_ros.bag_io import custom_data
-from pkm_ros.bag_tools import ROBOT, CommandComparison, bag_experiment, iter_raw
+from pkm_ros.bags.contents import NS, ROBOT, bag_experiment, iter_raw
+from pkm_ros.bags.reader import custom_data
 from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import Experiment, load_experiment
 from pkm_ros.core.robots import load_robot
 from pkm_ros.nodes.common import close_nodes, ros_context
 
 EXTERNAL = "external"
+
+
+class CommandComparison:
+    """Compares a controller's commands with recorded ones, stamp by stamp.
+
+    Equal means bitwise equal effort arrays (same length, same float64 bit patterns). The
+    raw CDR bytes are compared first (the common, identical case costs one bytes compare).
+    """
+
+    def __init__(self) -> None:
+        from rosbags.typesys import Stores, get_typestore
+
+        self._typestore = get_typestore(Stores.ROS2_JAZZY)
+        self.compared = 0
+        self.identical = 0
+        self.first_divergence_ns: int | None = None
+        self.max_difference = 0.0
+        self.max_difference_ns: int | None = None
+        self.max_difference_joint = ""
+
+    def effort(self, raw: bytes) -> tuple[np.ndarray, list[str]]:
+        """Effort array and joint names of a serialized JointState."""
+        msg = self._typestore.deserialize_cdr(raw, "sensor_msgs/msg/JointState")
+        return np.asarray(msg.effort, dtype=float), list(msg.name)
+
+    def compare(self, t_ns: int, produced: bytes, recorded: bytes) -> bool:
+        """Compare one pair; return whether it is identical."""
+        self.compared += 1
+        if produced == recorded:
+            self.identical += 1
+            return True
+        (new, names), (old, _) = self.effort(produced), self.effort(recorded)
+        if new.shape == old.shape and np.array_equal(new.view(np.uint64), old.view(np.uint64)):
+            self.identical += 1
+            return True
+        if self.first_divergence_ns is None:
+            self.first_divergence_ns = t_ns
+        if new.shape == old.shape:
+            difference = np.abs(new - old)
+            difference[np.isnan(difference)] = np.inf
+            joint = int(np.argmax(difference))
+            if difference[joint] > self.max_difference or self.max_difference_ns is None:
+                self.max_difference = float(difference[joint])
+                self.max_difference_ns = t_ns
+                self.max_difference_joint = names[joint] if joint < len(names) else str(joint)
+        else:
+            self.max_difference, self.max_difference_ns = float("inf"), t_ns
+            self.max_difference_joint = f"{len(new)} efforts instead of {len(old)}"
+        return False
+
+    @property
+    def ok(self) -> bool:
+        """Every compared command was identical (and there was at least one)."""
+        return self.compared > 0 and self.identical == self.compared
+
+    def summary(self, unit: str = "") -> str:
+        """One line: ``identical: N commands`` or where and how much they diverge."""
+        if self.ok:
+            return f"identical: {self.compared} commands"
+        if self.compared == 0:
+            return "no commands compared"
+        first = (self.first_divergence_ns or 0) / NS
+        where = (self.max_difference_ns or 0) / NS
+        return (f"differs: {self.compared - self.identical} of {self.compared} commands; first "
+                f"diverging stamp t = {first:.6f} s; largest difference "
+                f"{self.max_difference:.6g}{unit} ({self.max_difference_joint}) at "
+                f"t = {where:.6f} s")
 
 
 class RegressError(PkmError):
@@ -304,7 +372,7 @@ def regress(bag: Path, controller: str, experiment_name: str | None = None,
             raise RegressError(
                 f"experiment {gains_from.name} is for scheme '{gains_from.scheme}', not "
                 f"'{controller}': name an experiment with {controller} gains (--experiment)")
-        from pkm_ros.ros_env import DomainLease
+        from pkm_ros.tools.ros_env import DomainLease
 
         # The controller loads the experiment file (its gains), at the bag's rate and duration.
         parameters = {"experiment": str(experiment_path), "rate_hz": experiment.rate_hz,

@@ -47,7 +47,7 @@ from pkm_ros.nodes.common import ros_context
 
 FEEDBACK = "/pkm_bench/recorded"
 REFERENCE_CHUNK = 500
-_MODULE = "pkm_ros.nodes.recorder_bench"  # children run this module (not __main__)
+_MODULE = "pkm_ros.tools.recorder_bench"  # children run this module (not __main__)
 
 
 def rss_kib() -> int:
@@ -86,7 +86,7 @@ def run(experiment_name: str, rate_hz: float, duration_s: float, bag: Path,
     from rclpy.experimental import EventsExecutor
 
     from pkm_ros.nodes.recorder_node import RecorderNode
-    from pkm_ros.ros_env import DomainLease
+    from pkm_ros.tools.ros_env import DomainLease
 
     experiment = load_experiment(experiment_name).with_overrides(rate_hz=rate_hz,
                                                                   duration_s=duration_s)
@@ -220,8 +220,8 @@ def publish(experiment_name: str, rate_hz: float, duration_s: float, window: int
 
 def graph_run(experiment_name: str, rate_hz: float, duration_s: float, record: bool) -> int:
     """One composed run (child process of `overhead`): print its real-time factor as JSON."""
-    from pkm_ros.bench import graph_figures
-    from pkm_ros.ros_env import DomainLease
+    from pkm_ros.tools.bench import graph_figures
+    from pkm_ros.tools.ros_env import DomainLease
 
     experiment = load_experiment(experiment_name).with_overrides(rate_hz=rate_hz,
                                                                   duration_s=duration_s)

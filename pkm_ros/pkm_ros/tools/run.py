@@ -67,9 +67,9 @@ def execute(experiment: Experiment, layout: str = "composed", bag: Path | None =
                          experiment.period_s)
     if layout not in LAYOUTS:
         raise PkmError(f"unknown layout '{layout}' (expected one of {', '.join(LAYOUTS)})")
-    from pkm_ros.bag_io import read_record
-    from pkm_ros.nodes.graph import run_composed, run_processes
-    from pkm_ros.ros_env import DomainLease
+    from pkm_ros.bags.reader import read_record
+    from pkm_ros.tools.graph import run_composed, run_processes
+    from pkm_ros.tools.ros_env import DomainLease
 
     bag = bag or default_bag(experiment)
     if bag.exists():

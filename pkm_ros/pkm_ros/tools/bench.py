@@ -50,7 +50,7 @@ def graph_figures(experiment: Experiment, layout: str) -> dict[str, float]:
     import tempfile
     from pathlib import Path
 
-    from pkm_ros.nodes.graph import run_composed, run_processes
+    from pkm_ros.tools.graph import run_composed, run_processes
 
     if layout == "composed_recording":
         with tempfile.TemporaryDirectory(prefix="pkm-bench-") as tmp:
@@ -72,7 +72,7 @@ def run_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None
     """Measure every entry of config/bench.yaml (or those named in ``only``); print a table;
     return ``{entry: {layout: {rate_hz: {"real_time_factor": ..., "steps_per_s": ...}}}}``
     (an entry is a robot, or robot/scheme where a robot has several)."""
-    from pkm_ros.ros_env import DomainLease
+    from pkm_ros.tools.ros_env import DomainLease
 
     plan = load_yaml(config_dir() / "bench.yaml")
     results: dict[str, Any] = {}

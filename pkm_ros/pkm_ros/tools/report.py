@@ -109,3 +109,37 @@ def print_metrics(experiment: Experiment, trajectory: ReferenceTrajectory, recor
     if plot is not None:
         experiment_plot(experiment, trajectory, record, Path(plot))
         print(f"plot: {plot}")
+
+
+def report(bag: Path, metrics_json: Path | None = None, plot: Path | None = None) -> int:
+    """Metrics table (and optionally JSON and the figure) of a recorded run, from the bag alone.
+
+    A bag that covers only part of the run (a short reference bag, a recorder killed and
+    reindexed) gives the metrics its window supports, says which window it covers and which
+    metrics it cannot give and why; its JSON then has a ``partial`` entry saying the same.
+
+    Returns:
+        0, or 1 when the recorded run had stopped on an error.
+    """
+    import tempfile
+
+    from pkm_ros.bags.contents import bag_experiment
+    from pkm_ros.bags.reader import read_record
+    from pkm_ros.core.robots import load_robot
+    from pkm_ros.core.trajectories import build_trajectory
+
+    with tempfile.TemporaryDirectory(prefix="pkm-report-") as workdir:
+        experiment, _ = bag_experiment(Path(bag), Path(workdir))
+    robot = load_robot(experiment.robot)
+    trajectory = build_trajectory(experiment.trajectory, robot)
+    record = read_record(Path(bag), robot.task_names, robot.command_kind)
+    print(f"{experiment.name}: {robot.name}, {experiment.scheme}, {experiment.rate_hz:g} Hz, "
+          f"{len(record.t_s) - 1} steps recorded (bag: {bag})")
+    level = record.status.get("level")
+    if level is None:
+        print("pkm: the bag holds no end-of-run status (its recorder stopped before the run "
+              "ended?)")
+    elif level != "OK":
+        print(f"pkm: the recorded run stopped: {record.status.get('message', 'no message')}")
+    print_metrics(experiment, trajectory, record, metrics_json, plot, "the bag")
+    return 1 if level not in (None, "OK") else 0

@@ -27,7 +27,7 @@ class BagError(PkmError):
     """A path is not a readable pkm bag."""
 
 
-REINDEX_HINT = "python -m pkm_ros.bag_writer reindex"
+REINDEX_HINT = "python -m pkm_ros.bags.recovery reindex"
 
 
 def open_reader(path: Path) -> Reader:

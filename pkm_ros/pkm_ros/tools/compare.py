@@ -11,11 +11,12 @@ import json
 from pathlib import Path
 from typing import Any
 
+from pkm_ros.core.capabilities import ComparingMetricSet, ComparisonFigureMetricSet
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.experiment import load_experiment
 from pkm_ros.core.metrics import experiment_metrics, metric_set
-from pkm_ros.report import flatten, format_rows
-from pkm_ros.runner import Execution, execute
+from pkm_ros.tools.report import flatten, format_rows
+from pkm_ros.tools.run import Execution, execute
 
 
 def compare(names: list[str], layout: str = "composed", json_path: Path | None = None,
@@ -41,13 +42,13 @@ def compare(names: list[str], layout: str = "composed", json_path: Path | None =
     keys = list(dict.fromkeys(k for f in flat.values() for k in f))
     rows = [("metric", *results)] + [(k, *(f.get(k) for f in flat.values())) for k in keys]
     print(format_rows(rows))
-    if hasattr(module, "compare_lines"):
+    if isinstance(module, ComparingMetricSet):
         for line in module.compare_lines(list(results), results, experiments):
             print(line)
     if json_path is not None:
         json_path.write_text(json.dumps(results, indent=2) + "\n")
     if plot_path is not None:
-        if not hasattr(module, "compare_plot"):
+        if not isinstance(module, ComparisonFigureMetricSet):
             raise ConfigError(f"compare: metric set {module.__name__} has no comparison figure")
         module.compare_plot(experiments, executions, plot_path)
         print(f"plot: {plot_path}")

@@ -26,7 +26,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from pkm_interfaces_py import qos as loop_qos
 from pkm_interfaces_py import topics as loop_topics
-from pkm_ros.bag_tools import BagTopic, iter_raw, select_topics
+from pkm_ros.bags.contents import BagTopic, iter_raw, select_topics
 from pkm_ros.core.errors import PkmError
 from pkm_ros.nodes.common import ros_context
 from pkm_ros.nodes.recorder_node import message_class

@@ -34,8 +34,8 @@ if TYPE_CHECKING:
 
 def _run(args: argparse.Namespace) -> int:
     from pkm_ros.core.experiment import load_experiment
-    from pkm_ros.report import print_metrics
-    from pkm_ros.runner import execute
+    from pkm_ros.tools.report import print_metrics
+    from pkm_ros.tools.run import execute
 
     experiment = load_experiment(args.experiment)
     with contextlib.ExitStack() as stack:
@@ -146,7 +146,7 @@ def _path(args: argparse.Namespace) -> int:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from pkm_ros.compare import compare
+    from pkm_ros.tools.compare import compare
 
     compare(args.experiments, args.layout, Path(args.json) if args.json else None,
             Path(args.plot) if args.plot else None, args.duration)
@@ -154,7 +154,7 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from pkm_ros.bench import run_bench
+    from pkm_ros.tools.bench import run_bench
 
     results = run_bench(duration_s=args.duration,
                         rates_hz=tuple(args.rates) if args.rates else None,
@@ -165,27 +165,27 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _replay(args: argparse.Namespace) -> int:
-    from pkm_ros.nodes.replay import main as replay_main
+    from pkm_ros.tools.replay import main as replay_main
 
     return replay_main(args)
 
 
 def _report(args: argparse.Namespace) -> int:
-    from pkm_ros.bag_tools import report
+    from pkm_ros.tools.report import report
 
     return report(Path(args.bag), Path(args.metrics_json) if args.metrics_json else None,
                   Path(args.plot) if args.plot else None)
 
 
 def _regress(args: argparse.Namespace) -> int:
-    from pkm_ros.nodes.regress import main as regress_main
+    from pkm_ros.tools.regress import main as regress_main
 
     return regress_main(args)
 
 
 def _add_bag_commands(sub: argparse._SubParsersAction) -> None:
     """``replay``, ``report`` and ``regress``: what a recorded bag is good for."""
-    from pkm_ros.bag_arguments import add_regress_arguments, add_replay_arguments
+    from pkm_ros.bags.arguments import add_regress_arguments, add_replay_arguments
 
     replay = sub.add_parser("replay", help="republish a bag's topics over ROS, paced by bag time")
     add_replay_arguments(replay)

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from pkm_ros import ros_env
+from pkm_ros.tools import ros_env
 from pkm_ros.core.errors import PkmError
-from pkm_ros.ros_env import DomainLease
+from pkm_ros.tools.ros_env import DomainLease
 
 
 def test_two_leases_get_different_domains(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -17,12 +17,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import yaml
 
 from pkm_interfaces_py import topics
 from pkm_interfaces_py.channels import CONTRACT_VERSION
-from pkm_ros.bag_io import BagError, custom_data, messages, open_reader
+from pkm_ros.bags.reader import BagError, custom_data, messages, open_reader
 from pkm_ros.core.experiment import Experiment, load_experiment
 
 EXPERIMENT_PATH = "pkm/experiment"
@@ -109,7 +108,7 @@ def final_status(bag: Path) -> dict[str, str]:
     """The plant's end-of-run status in the bag ({} if the run never ended)."""
     from rosbags.typesys import Stores, get_typestore
 
-    from pkm_ros.bag_io import plant_final_status
+    from pkm_ros.bags.reader import plant_final_status
 
     typestore = get_typestore(Stores.ROS2_JAZZY)
     status: dict[str, str] = {}
@@ -177,103 +176,3 @@ def iter_raw(bag: Path, names: set[str]) -> Iterator[tuple[str, int, bytes]]:
 
 
 # -- pkm report ------------------------------------------------------------------------------
-def report(bag: Path, metrics_json: Path | None = None, plot: Path | None = None) -> int:
-    """Metrics table (and optionally JSON and the figure) of a recorded run, from the bag alone.
-
-    A bag that covers only part of the run (a short reference bag, a recorder killed and
-    reindexed) gives the metrics its window supports, says which window it covers and which
-    metrics it cannot give and why; its JSON then has a ``partial`` entry saying the same.
-
-    Returns:
-        0, or 1 when the recorded run had stopped on an error.
-    """
-    import tempfile
-
-    from pkm_ros.bag_io import read_record
-    from pkm_ros.core.robots import load_robot
-    from pkm_ros.core.trajectories import build_trajectory
-    from pkm_ros.report import print_metrics
-
-    with tempfile.TemporaryDirectory(prefix="pkm-report-") as workdir:
-        experiment, _ = bag_experiment(Path(bag), Path(workdir))
-    robot = load_robot(experiment.robot)
-    trajectory = build_trajectory(experiment.trajectory, robot)
-    record = read_record(Path(bag), robot.task_names, robot.command_kind)
-    print(f"{experiment.name}: {robot.name}, {experiment.scheme}, {experiment.rate_hz:g} Hz, "
-          f"{len(record.t_s) - 1} steps recorded (bag: {bag})")
-    level = record.status.get("level")
-    if level is None:
-        print("pkm: the bag holds no end-of-run status (its recorder stopped before the run "
-              "ended?)")
-    elif level != "OK":
-        print(f"pkm: the recorded run stopped: {record.status.get('message', 'no message')}")
-    print_metrics(experiment, trajectory, record, metrics_json, plot, "the bag")
-    return 1 if level not in (None, "OK") else 0
-
-
-# -- command comparison (pkm regress) ----------------------------------------------------------
-class CommandComparison:
-    """Compares a controller's commands with recorded ones, stamp by stamp.
-
-    Equal means bitwise equal effort arrays (same length, same float64 bit patterns). The
-    raw CDR bytes are compared first (the common, identical case costs one bytes compare).
-    """
-
-    def __init__(self) -> None:
-        from rosbags.typesys import Stores, get_typestore
-
-        self._typestore = get_typestore(Stores.ROS2_JAZZY)
-        self.compared = 0
-        self.identical = 0
-        self.first_divergence_ns: int | None = None
-        self.max_difference = 0.0
-        self.max_difference_ns: int | None = None
-        self.max_difference_joint = ""
-
-    def effort(self, raw: bytes) -> tuple[np.ndarray, list[str]]:
-        """Effort array and joint names of a serialized JointState."""
-        msg = self._typestore.deserialize_cdr(raw, "sensor_msgs/msg/JointState")
-        return np.asarray(msg.effort, dtype=float), list(msg.name)
-
-    def compare(self, t_ns: int, produced: bytes, recorded: bytes) -> bool:
-        """Compare one pair; return whether it is identical."""
-        self.compared += 1
-        if produced == recorded:
-            self.identical += 1
-            return True
-        (new, names), (old, _) = self.effort(produced), self.effort(recorded)
-        if new.shape == old.shape and np.array_equal(new.view(np.uint64), old.view(np.uint64)):
-            self.identical += 1
-            return True
-        if self.first_divergence_ns is None:
-            self.first_divergence_ns = t_ns
-        if new.shape == old.shape:
-            difference = np.abs(new - old)
-            difference[np.isnan(difference)] = np.inf
-            joint = int(np.argmax(difference))
-            if difference[joint] > self.max_difference or self.max_difference_ns is None:
-                self.max_difference = float(difference[joint])
-                self.max_difference_ns = t_ns
-                self.max_difference_joint = names[joint] if joint < len(names) else str(joint)
-        else:
-            self.max_difference, self.max_difference_ns = float("inf"), t_ns
-            self.max_difference_joint = f"{len(new)} efforts instead of {len(old)}"
-        return False
-
-    @property
-    def ok(self) -> bool:
-        """Every compared command was identical (and there was at least one)."""
-        return self.compared > 0 and self.identical == self.compared
-
-    def summary(self, unit: str = "") -> str:
-        """One line: ``identical: N commands`` or where and how much they diverge."""
-        if self.ok:
-            return f"identical: {self.compared} commands"
-        if self.compared == 0:
-            return "no commands compared"
-        first = (self.first_divergence_ns or 0) / NS
-        where = (self.max_difference_ns or 0) / NS
-        return (f"differs: {self.compared - self.identical} of {self.compared} commands; first "
-                f"diverging stamp t = {first:.6f} s; largest difference "
-                f"{self.max_difference:.6g}{unit} ({self.max_difference_joint}) at "
-                f"t = {where:.6f} s")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pkm_ros.core.metrics import WindowMetrics
-from pkm_ros.report import coverage_lines, metrics_table
+from pkm_ros.tools.report import coverage_lines, metrics_table
 
 
 def test_coverage_lines_give_the_window_and_one_line_per_missing_metric() -> None:

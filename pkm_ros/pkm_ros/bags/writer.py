@@ -1,0 +1,106 @@
+"""What every storage's streaming writer does: topics, stamped writers, flush and close."""
+
+from __future__ import annotations
+
+import functools
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from pkm_interfaces_py.cdr import stamp_ns
+from pkm_ros.bags.mcap_format import NEVER
+from pkm_ros.bags.metadata import COMPRESSIONS, BagWriteError, Topic, bag_metadata
+
+if sys.version_info >= (3, 14):  # pragma: no cover
+    pass
+else:
+    pass
+
+class BagWriter:
+    """Common part of the storages: topics, custom data, counts, metadata.yaml.
+
+    Use :func:`open_bag`. Hot path: :meth:`write_stamped` / :meth:`write`.
+    """
+
+    storage = ""
+
+    def __init__(self, path: Path, compression: str, custom_data: dict[str, str]) -> None:
+        if compression not in COMPRESSIONS:
+            raise BagWriteError(f"compression: expected one of {COMPRESSIONS}, got {compression!r}")
+        self.path = Path(path)
+        if self.path.exists():
+            raise BagWriteError(f"bag path {self.path} already exists")
+        try:
+            self.path.mkdir(parents=True)
+        except OSError as error:
+            raise BagWriteError(f"cannot create bag directory {self.path}: {error.strerror}") \
+                from None
+        self.compression = compression
+        self.custom_data = {str(k): str(v) for k, v in custom_data.items()}
+        self.topics: list[Topic] = []
+        self._counts = [0]  # index = topic id; slot 0 unused
+        self.start_ns = NEVER
+        self.end_ns = 0
+        self.closed = False
+        self._typestore: Any = None
+
+    @property
+    def message_count(self) -> int:
+        """Messages written so far."""
+        return sum(self._counts)
+
+    def add_topic(self, name: str, msgtype: str, offered_qos: Sequence[Any] = ()) -> int:
+        """Register a topic (before its first message); return its id for :meth:`write`."""
+        if any(t.name == name for t in self.topics):
+            raise BagWriteError(f"topic {name} added twice")
+        if self._typestore is None:
+            from rosbags.typesys import Stores, get_typestore
+
+            self._typestore = get_typestore(Stores.ROS2_JAZZY)
+        try:
+            msgdef, _ = self._typestore.generate_msgdef(msgtype, ros_version=2)
+            rihs01 = self._typestore.hash_rihs01(msgtype)
+        except Exception as error:  # rosbags raises its own types for unknown message types
+            raise BagWriteError(f"topic {name}: unknown message type {msgtype!r} ({error})") \
+                from None
+        topic = Topic(len(self.topics) + 1, name, msgtype, msgdef, rihs01, list(offered_qos))
+        self.topics.append(topic)
+        self._counts.append(0)
+        self._register(topic)
+        return topic.id
+
+    def write_stamped(self, topic_id: int, data: bytes) -> None:
+        """Write a loop message with its header stamp as bag time."""
+        self.write(topic_id, stamp_ns(data), data)
+
+    def stamped_writer(self, topic_id: int) -> Callable[[bytes], None]:
+        """The recorder's subscription callback for one topic: `write_stamped` bound to it."""
+        return functools.partial(self.write_stamped, topic_id)
+
+    def write(self, topic_id: int, t_ns: int, data: bytes) -> None:
+        """Write one serialized message at bag time ``t_ns``."""
+        raise NotImplementedError
+
+    def flush(self) -> None:
+        """Make everything written so far survive a killed process."""
+        raise NotImplementedError
+
+    def close(self) -> None:
+        """Finish the storage file and write metadata.yaml (idempotent)."""
+        raise NotImplementedError
+
+    def _register(self, topic: Topic) -> None:
+        raise NotImplementedError
+
+    def _info(self, files: list[str]) -> dict[str, Any]:
+        for topic in self.topics:
+            topic.count = self._counts[topic.id]
+        return bag_metadata(self.storage, files, self.topics, self.start_ns, self.end_ns,
+                            self.compression, self.custom_data)
+
+    def __enter__(self) -> BagWriter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

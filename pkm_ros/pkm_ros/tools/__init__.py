@@ -1,0 +1,1 @@
+"""The pkm command-line tools: run, compare, bench, report, replay, regress, path."""

@@ -35,6 +35,7 @@ def bag_info(bag: Path) -> dict[str, Any]:
 
 def robot_yaml(name: str) -> dict[str, Any]:
     """A robot's config/robots YAML as a fresh mapping to edit (each call reads the file)."""
-    from pkm_ros.core.config import load_yaml, resolve
+    from pkm_ros.core.config import resolve
+    from pkm_ros.core.robots import robot_data
 
-    return load_yaml(resolve("robots", name))
+    return robot_data(resolve("robots", name))

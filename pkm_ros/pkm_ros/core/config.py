@@ -191,3 +191,15 @@ def physical_per_joint(params: Mapping[str, Any], key: str, unit: str, where: st
         return np.full(n, float(default))
     entry = dict(_physical_entry(params, key, unit, where))
     return per_joint(entry, "value", f"{where}.{key}", n, minimum=minimum)
+
+
+def merged(base: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
+    """``base`` with ``changes`` applied: mappings merged key by key, other values replaced
+    (how a YAML that ``extends`` another overrides it)."""
+    out = dict(base)
+    for key, value in changes.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merged(out[key], value)
+        else:
+            out[key] = value
+    return out

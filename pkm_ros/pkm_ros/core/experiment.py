@@ -8,7 +8,7 @@ from typing import Any
 
 import yaml
 
-from pkm_ros.core.config import load_yaml, number, resolve, section
+from pkm_ros.core.config import load_yaml, merged, number, resolve, section
 from pkm_ros.core.errors import ConfigError
 
 TIMING_MODES = ("lockstep",)
@@ -144,17 +144,6 @@ def _positive(value: float, name: str) -> float:
     return float(value)
 
 
-def _merged(base: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
-    """``base`` with ``changes`` applied: mappings merged key by key, other values replaced."""
-    out = dict(base)
-    for key, value in changes.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = _merged(out[key], value)
-        else:
-            out[key] = value
-    return out
-
-
 def _experiment_data(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
     """The experiment file's mapping, on top of the experiment it ``extends`` (if any).
 
@@ -179,12 +168,12 @@ def _experiment_data(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]
     if paper == "inherit":
         data = {**data, "paper": parent_paper}
     elif isinstance(paper, dict) and paper.get("inherit") is True:
-        data = {**data, "paper": _merged(parent_paper, {k: v for k, v in paper.items()
+        data = {**data, "paper": merged(parent_paper, {k: v for k, v in paper.items()
                                                         if k != "inherit"})}
     for one, other in (("controller", "controllers"), ("controllers", "controller")):
         if one in data:
             inherited.pop(other, None)
-    return _merged(inherited, data)
+    return merged(inherited, data)
 
 
 def load_experiment(name_or_path: str | Path) -> Experiment:

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from pkm_ros.tools import ros_env
 from pkm_ros.core.errors import PkmError
+from pkm_ros.tools import ros_env
 from pkm_ros.tools.ros_env import DomainLease
 
 

@@ -6,13 +6,14 @@
                   (or a list of such groups, each naming its ``actuators``)
       sensors:
         encoder: {...}                       # core/plant/sensors.py: encoder_from_mapping
+                                             # (or groups [{actuators: [...], ...}] per unit)
         drive_velocity: {resolution?, noise?, seed?}   # optional: the drives report speed
         drive_current: {resolution?, noise?, seed?}    # optional: ... and current
                                              # ({} for an exact measurement)
         force_torque: [{name, joint}]        # optional: wrench across a named joint
       friction: {...}                        # optional, core/plant/friction.py
       transmission: {..., encoder_on: motor | joint}  # optional, core/plant/transmission.py
-      ratings: {policy: warn | stop, speed?, current?, voltage?}   # optional
+      ratings: {policy: warn | stop, speed?, current?, voltage?}   # optional (or groups)
       environment: {wrenches: [...]}         # optional, core/plant/environment.py
 
 Every physical value is ``{value, unit, source}``; unknown keys are refused.
@@ -22,6 +23,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.mechanism import Mechanism, MechanismSource
 from pkm_ros.core.plant.actuators import actuator_groups
@@ -29,10 +32,11 @@ from pkm_ros.core.plant.closed_chain import IntegratorConfig
 from pkm_ros.core.plant.closed_chain_plant import ClosedChainPlant, PlantParts
 from pkm_ros.core.plant.environment import environment_from_mapping
 from pkm_ros.core.plant.friction import LuGreFriction, friction_from_mapping
-from pkm_ros.core.plant.ratings import RatingsMonitor, ratings_from_mapping
+from pkm_ros.core.plant.ratings import RatingsConfig, RatingsMonitor, ratings_from_mapping
 from pkm_ros.core.plant.sensors import (
     DriveSignal,
     Encoder,
+    EncoderConfig,
     drive_signal_from_mapping,
     encoder_from_mapping,
 )
@@ -57,6 +61,88 @@ def _mapping(data: dict[str, Any], key: str, where: str) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise ConfigError(f"{where}.{key}: expected a mapping")
     return value
+
+
+def actuator_groups_of(data: Any, where: str, names: tuple[str, ...]
+                       ) -> list[tuple[dict[str, Any], str, np.ndarray]]:
+    """A part given for every actuator (one mapping) or per group (a list of mappings, each
+    naming its ``actuators``, every actuator in exactly one): (mapping without
+    ``actuators``, where, indices) per group."""
+    if isinstance(data, dict):
+        return [(data, where, np.arange(len(names)))]
+    if not isinstance(data, list) or not data:
+        raise ConfigError(f"{where}: expected a mapping or a non-empty list of groups")
+    groups, seen = [], []
+    for g, entry in enumerate(data):
+        here = f"{where}[{g}]"
+        if not isinstance(entry, dict) or not isinstance(entry.get("actuators"), list):
+            raise ConfigError(f"{here}.actuators: expected a list of actuator names")
+        for name in entry["actuators"]:
+            if name not in names:
+                raise ConfigError(f"{here}.actuators: unknown actuator {name!r}")
+            if name in seen:
+                raise ConfigError(f"{here}.actuators: {name} is in two groups")
+            seen.append(name)
+        groups.append(({k: v for k, v in entry.items() if k != "actuators"}, here,
+                       np.array([names.index(n) for n in entry["actuators"]], dtype=int)))
+    missing = [n for n in names if n not in seen]
+    if missing:
+        raise ConfigError(f"{where}: actuator {missing[0]} is in no group")
+    return groups
+
+
+def _group_unit(units: tuple[str, ...], indices: np.ndarray, what: str, where: str) -> str:
+    return _uniform(tuple(units[i] for i in indices), what, where)
+
+
+def grouped_encoder(data: Any, where: str, mechanism: Mechanism) -> EncoderConfig:
+    """The encoders of every actuator, one mapping or groups of one unit each (ARROW: metres
+    on the sliders, radians on the turntable); the noise seed is the first group's."""
+    n = len(mechanism.actuator_names)
+    resolution, noise, seeds = np.zeros(n), np.zeros(n), []
+    for entry, here, indices in actuator_groups_of(data, where, mechanism.actuator_names):
+        unit = _group_unit(mechanism.actuator_units, indices, "an encoder group", here)
+        config = encoder_from_mapping(entry, here, indices.size, unit)
+        resolution[indices] = config.resolution
+        noise[indices] = config.noise_counts
+        seeds.append(config.seed)
+    return EncoderConfig(resolution, noise, seeds[0])
+
+
+def grouped_ratings(data: Any, where: str, mechanism: Mechanism) -> RatingsConfig:
+    """The ratings, one mapping or groups (each in its speed unit); an actuator a group does
+    not rate for a quantity has no limit (inf); one policy for all groups."""
+    n = len(mechanism.actuator_names)
+    merged: dict[str, np.ndarray | None] = {"speed": None, "current_a": None,
+                                             "voltage_v": None}
+    policies, units = set(), []
+    for entry, here, indices in actuator_groups_of(data, where, mechanism.actuator_names):
+        unit = SPEED_UNITS[_group_unit(mechanism.actuator_units, indices, "a ratings group",
+                                       here)]
+        config = ratings_from_mapping(entry, here, indices.size, unit)
+        policies.add(config.policy)
+        units.append(unit)
+        for key in merged:
+            values = getattr(config, key)
+            if values is not None:
+                merged[key] = np.full(n, np.inf) if merged[key] is None else merged[key]
+                merged[key][indices] = values
+    if len(policies) != 1:
+        raise ConfigError(f"{where}: one policy for every group, got {sorted(policies)}")
+    return RatingsConfig(policies.pop(), merged["speed"], merged["current_a"],
+                         merged["voltage_v"], " or ".join(dict.fromkeys(units)))
+
+
+def speed_ratings(robot: MechanismSource) -> tuple[np.ndarray, str] | None:
+    """The actuators' speed ratings in their own units (inf where unrated) and where they
+    come from, or None if the robot rates no speed (for planners: G-code feeds)."""
+    data = robot.plant_section.get("ratings")
+    if data is None:
+        return None
+    where = f"{robot.name}.plant.ratings"
+    config = grouped_ratings(data, where, robot.mechanism())
+    return (config.speed, f"{where}.speed, {config.speed_unit}") \
+        if config.speed is not None else None
 
 
 def _uniform(units: tuple[str, ...], what: str, where: str) -> str:
@@ -90,13 +176,14 @@ def build_parts(mechanism: Mechanism, section: dict[str, Any], where: str) -> Pl
     _known(sensors, SENSOR_KEYS, f"{where}.sensors")
     if "encoder" not in sensors:
         raise ConfigError(f"{where}.sensors.encoder: missing")
-    position_unit = _uniform(actuator_units, "an encoder", f"{where}.sensors.encoder")
-    speed_unit = SPEED_UNITS[position_unit]
     parts = PlantParts(
         actuators=actuator_groups(section["actuators"], f"{where}.actuators", mechanism),
-        encoder=Encoder.from_config(encoder_from_mapping(
-            sensors["encoder"], f"{where}.sensors.encoder", n, position_unit)),
+        encoder=Encoder.from_config(grouped_encoder(sensors["encoder"],
+                                                    f"{where}.sensors.encoder", mechanism)),
     )
+    speed_unit = SPEED_UNITS[_uniform(actuator_units, "a drive's velocity",
+                                      f"{where}.sensors")] \
+        if "drive_velocity" in sensors else "m/s"
     for key, unit in (("drive_velocity", speed_unit), ("drive_current", "A")):
         if key in sensors:
             config = drive_signal_from_mapping(_mapping(sensors, key, f"{where}.sensors"),
@@ -122,9 +209,8 @@ def build_parts(mechanism: Mechanism, section: dict[str, Any], where: str) -> Pl
             data, f"{where}.transmission", n, unit))
         parts.encoder_on_motor = side == "motor"
     if "ratings" in section:
-        parts.ratings = RatingsMonitor(
-            ratings_from_mapping(_mapping(section, "ratings", where), f"{where}.ratings", n,
-                                 speed_unit), mechanism.actuator_names)
+        parts.ratings = RatingsMonitor(grouped_ratings(section["ratings"], f"{where}.ratings",
+                                                       mechanism), mechanism.actuator_names)
     if "environment" in section:
         environment = environment_from_mapping(_mapping(section, "environment", where),
                                                f"{where}.environment")

@@ -10,15 +10,33 @@ import importlib
 from pathlib import Path
 from typing import Any
 
-from pkm_ros.core.config import load_yaml, resolve
+from pkm_ros.core.config import load_yaml, merged, resolve
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.robots.base import Robot
 
 
 def load_robot(name_or_path: str | Path) -> Robot:
-    """Build the robot described by ``config/robots/<name>.yaml`` (or a YAML path)."""
+    """Build the robot described by ``config/robots/<name>.yaml`` (or a YAML path).
+
+    A file with ``extends: OTHER`` starts from robot OTHER's YAML and overrides what it sets
+    (mappings key by key: e.g. one parameter, or a part of ``plant``).
+    """
     path = resolve("robots", name_or_path)
-    return robot_from_dict(load_yaml(path), where=path.stem)
+    return robot_from_dict(robot_data(path), where=path.stem)
+
+
+def robot_data(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """A robot YAML's mapping, on top of the robot it ``extends`` (if any)."""
+    data = load_yaml(path)
+    base = data.pop("extends", None)
+    if base is None:
+        return data
+    if not isinstance(base, str) or not base:
+        raise ConfigError(f"{path.stem}.extends: expected a robot name, got {base!r}")
+    base_path = resolve("robots", base)
+    if base_path.resolve() in (path.resolve(), *chain):
+        raise ConfigError(f"{path.stem}.extends: {base} extends itself (directly or not)")
+    return merged(robot_data(base_path, (path.resolve(), *chain)), data)
 
 
 def robot_from_dict(data: dict[str, Any], where: str = "robot") -> Robot:

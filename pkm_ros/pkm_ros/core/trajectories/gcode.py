@@ -42,7 +42,7 @@ from scipy.interpolate import CubicSpline
 
 from pkm_ros.core.config import config_dir, number
 from pkm_ros.core.errors import ConfigError, WorkspaceError
-from pkm_ros.core.plant.ratings import ratings_from_mapping
+from pkm_ros.core.plant.assembly import speed_ratings
 from pkm_ros.core.plots import save_figure
 from pkm_ros.core.robots.base import Robot
 from pkm_ros.core.trajectories.base import ReferenceTrajectory
@@ -188,24 +188,15 @@ def _required_if(data: dict[str, Any], key: str, where: str, needed: bool,
 
 
 def actuator_speed_limit(robot: Robot) -> tuple[np.ndarray, str] | None:
-    """The actuators' speed ratings, in the unit of q_dot (rad/s or m/s), and where they come
-    from: the robot YAML's ``plant.ratings.speed``, whatever its policy (a program is planned
-    within the ratings). None if the robot rates no speed.
+    """The actuators' speed ratings, in the unit of q_dot (rad/s or m/s, inf where unrated),
+    and where they come from: the robot YAML's ``plant.ratings`` (one mapping or groups),
+    whatever its policy (a program is planned within the ratings). None if the robot rates
+    no speed.
 
     Raises:
         ConfigError: The ratings are malformed (as the plant would refuse them).
     """
-    ratings = robot.plant_section.get("ratings")
-    if not isinstance(ratings, dict) or "speed" not in ratings:
-        return None
-    entry = ratings["speed"]
-    unit = entry.get("unit") if isinstance(entry, dict) else None
-    where = f"{robot.name}.plant.ratings"
-    if unit not in ("rad/s", "m/s"):
-        raise ConfigError(f"{where}.speed.unit: expected 'rad/s' or 'm/s', got {unit!r}")
-    config = ratings_from_mapping(ratings, where, robot.n_actuators, unit)
-    assert config.speed is not None
-    return config.speed, f"{where}.speed, {unit}"
+    return speed_ratings(robot)
 
 
 class GcodeTrajectory(ReferenceTrajectory):

@@ -1,7 +1,8 @@
 """Task coordinates <-> position + quaternion, with no ROS import (bags are read without ROS).
 
 Task names: x, y, z [m]; roll, pitch, yaw [rad] (ZYX Euler: R = Rz(yaw) Ry(pitch) Rx(roll));
-theta_z is a rotation about z, stored as yaw.
+theta_z is a rotation about z, stored as yaw. Other coordinates (H-4's table angle alpha)
+have no place in a pose: writers leave them out, readers give NaN.
 """
 
 from __future__ import annotations
@@ -51,11 +52,12 @@ def task_to_position_quaternion(names: Sequence[str],
 
 def position_quaternion_to_task(names: Sequence[str], position: Sequence[float],
                                 quaternion: Sequence[float]) -> np.ndarray:
-    """Inverse of task_to_position_quaternion for the given task names."""
+    """Inverse of task_to_position_quaternion for the given task names; a coordinate a pose
+    cannot carry (H-4's table angle ``alpha``) is NaN (it travels as an actuator)."""
     qx, qy, qz, qw = quaternion
     roll = math.atan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
     pitch = math.asin(max(-1.0, min(1.0, 2 * (qw * qy - qz * qx))))
     yaw = math.atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
     values = {"x": position[0], "y": position[1], "z": position[2], "roll": roll,
               "pitch": pitch, "yaw": yaw, "theta_z": yaw}
-    return np.array([values[name] for name in names])
+    return np.array([values.get(name, math.nan) for name in names])

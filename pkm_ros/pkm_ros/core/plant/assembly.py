@@ -41,6 +41,7 @@ from pkm_ros.core.plant.sensors import (
     encoder_from_mapping,
 )
 from pkm_ros.core.plant.transmission import CompliantTransmission, transmission_from_mapping
+from pkm_ros.core.plant.wrench_sensor import WrenchSensorConfig, wrench_sensor_from_mapping
 
 PLANT_KEYS = ("integrator", "actuators", "sensors", "friction", "transmission", "ratings",
               "environment")
@@ -152,17 +153,22 @@ def _uniform(units: tuple[str, ...], what: str, where: str) -> str:
     return units[0]
 
 
-def _force_sensors(data: Any, where: str) -> list[tuple[str, str]]:
+def _force_sensors(data: Any, where: str
+                   ) -> tuple[list[tuple[str, str]], list[WrenchSensorConfig | None]]:
+    """(name, joint) of each sensor, and its measurement processing: None for ``{name,
+    joint}`` alone (the exact wrench in the joint frame), else `wrench_sensor_from_mapping`
+    (frame, tare, noise, quantisation)."""
     if not isinstance(data, list):
-        raise ConfigError(f"{where}: expected a list of {{name, joint}}")
-    sensors = []
+        raise ConfigError(f"{where}: expected a list of {{name, joint, ...}}")
+    sensors, configs = [], []
     for i, entry in enumerate(data):
         here = f"{where}[{i}]"
         if not isinstance(entry, dict) or not {"name", "joint"} <= set(entry):
-            raise ConfigError(f"{here}: expected {{name, joint}}")
-        _known(entry, ("name", "joint"), here)
+            raise ConfigError(f"{here}: expected {{name, joint, ...}}")
         sensors.append((str(entry["name"]), str(entry["joint"])))
-    return sensors
+        configs.append(None if set(entry) == {"name", "joint"} else
+                       wrench_sensor_from_mapping(entry, here))
+    return sensors, configs
 
 
 def build_parts(mechanism: Mechanism, section: dict[str, Any], where: str) -> PlantParts:
@@ -190,8 +196,8 @@ def build_parts(mechanism: Mechanism, section: dict[str, Any], where: str) -> Pl
                                                f"{where}.sensors.{key}", n, unit)
             setattr(parts, key, DriveSignal.from_config(config))
     if "force_torque" in sensors:
-        parts.force_sensors = _force_sensors(sensors["force_torque"],
-                                             f"{where}.sensors.force_torque")
+        parts.force_sensors, parts.sensor_configs = _force_sensors(
+            sensors["force_torque"], f"{where}.sensors.force_torque")
     if "friction" in section:
         unit = _uniform(joint_units, "friction", f"{where}.friction")
         parts.friction = LuGreFriction(friction_from_mapping(
@@ -215,6 +221,7 @@ def build_parts(mechanism: Mechanism, section: dict[str, Any], where: str) -> Pl
         environment = environment_from_mapping(_mapping(section, "environment", where),
                                                f"{where}.environment")
         parts.wrenches = [(w.frame, w.axes, w.source) for w in environment.wrenches]
+        parts.contacts = list(environment.contacts)
     return parts
 
 

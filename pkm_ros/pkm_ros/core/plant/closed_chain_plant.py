@@ -30,11 +30,13 @@ from pkm_ros.core.mechanism import Mechanism
 from pkm_ros.core.plant.actuators import ActuatorBank, ActuatorGroup
 from pkm_ros.core.plant.base import Plant, check_end_stops
 from pkm_ros.core.plant.closed_chain import ClosedChain, IntegratorConfig, rk2_amplification
+from pkm_ros.core.plant.contact import SphereContact, SphereContactConfig
 from pkm_ros.core.plant.force_sensor import WRENCH_AXES, JointWrenchSensors
 from pkm_ros.core.plant.friction import LuGreFriction
 from pkm_ros.core.plant.ratings import RatingsMonitor
 from pkm_ros.core.plant.sensors import DriveSignal, Encoder
 from pkm_ros.core.plant.transmission import CompliantTransmission
+from pkm_ros.core.plant.wrench_sensor import WrenchSensor, WrenchSensorConfig, subtree_mass_com
 from pkm_ros.core.types import Measurement, Truth
 
 JOINT_UNITS = {"prismatic": "m", "revolute": "rad"}
@@ -65,7 +67,10 @@ class PlantParts:
         ratings: Rating monitor, if the YAML rates the actuators.
         wrenches: External wrenches: (frame name, axes ``world``/``local``, source with
             ``wrench(t_s) -> (6,)``).
+        contacts: Sphere contacts between a tool frame and a body frame.
         force_sensors: (sensor name, joint name) of each force/torque sensor.
+        sensor_configs: Each sensor's measurement processing (tare, frame, noise), or None
+            for the exact wrench in its joint frame.
     """
 
     actuators: list[ActuatorGroup]
@@ -77,7 +82,9 @@ class PlantParts:
     encoder_on_motor: bool = True
     ratings: RatingsMonitor | None = None
     wrenches: list[tuple[str, str, Any]] = field(default_factory=list)
+    contacts: list[SphereContactConfig] = field(default_factory=list)
     force_sensors: list[tuple[str, str]] = field(default_factory=list)
+    sensor_configs: list[WrenchSensorConfig | None] = field(default_factory=list)
 
 
 class _AppliedWrench:
@@ -113,6 +120,75 @@ class _AppliedWrench:
         return (data.oMi[self.joint_id].inverse() * at_origin).act(pin.Force(self.wrench))
 
 
+def _frame_id(model: pin.Model, frame: str, where: str) -> int:
+    if not model.existFrame(frame):
+        known = ", ".join(f.name for f in model.frames[1:])
+        raise ConfigError(f"{where}: the model has no frame {frame!r} (frames: {known})")
+    return model.getFrameId(frame)
+
+
+class _AppliedContact:
+    """A sphere on a body frame against a tool frame: f on the tool tip (J_tool^T f) and -f
+    on the body at the contact point, at every stage."""
+
+    def __init__(self, model: pin.Model, config: SphereContactConfig, where: str) -> None:
+        self.model = model
+        self.data = model.createData()
+        self.law = SphereContact(config)
+        self.tool = _frame_id(model, config.tool, f"{where}.tool")
+        self.body = _frame_id(model, config.body, f"{where}.body")
+        self.tool_joint = model.frames[self.tool].parentJoint
+        self.body_joint = model.frames[self.body].parentJoint
+        self.centre = np.asarray(config.centre_m, dtype=float)
+        self.wrench = np.zeros(6)  # on the tool tip, world axes [N, N*m]
+        self._contact_point = np.zeros(3)
+
+    def relative_state(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Tip centre minus sphere centre, and tip velocity minus that of the body's point
+        under the tip (world axes) at (q, v); leaves the kinematics in ``data``."""
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q, v)
+        tool = pin.updateFramePlacement(model, data, self.tool)
+        body = pin.updateFramePlacement(model, data, self.body)
+        centre = body.act(self.centre)
+        r = tool.translation - centre
+        v_tool = pin.getFrameVelocity(model, data, self.tool, pin.LOCAL_WORLD_ALIGNED).linear
+        v_body = pin.getFrameVelocity(model, data, self.body, pin.LOCAL_WORLD_ALIGNED)
+        v_point = v_body.linear + np.cross(v_body.angular, tool.translation - body.translation)
+        return r, v_tool - v_point
+
+    def add_to(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> None:
+        """tau += J_tool^T f - J_body(point)^T f at (q, v)."""
+        r, v_rel = self.relative_state(q, v)
+        force = self.law.force(r, v_rel)
+        self.wrench[:3] = force
+        if not force.any():
+            return
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, q)
+        j_tool = pin.getFrameJacobian(model, data, self.tool, pin.LOCAL_WORLD_ALIGNED)
+        tau += j_tool[:3].T @ force
+        body = data.oMf[self.body]
+        point = body.act(self.centre) + self.law.point
+        j_body = pin.getFrameJacobian(model, data, self.body, pin.LOCAL_WORLD_ALIGNED)
+        arm = point - body.translation  # v_point = v_o + w x arm = v_o - [arm]x w
+        skew = np.array([[0.0, -arm[2], arm[1]], [arm[2], 0.0, -arm[0]],
+                         [-arm[1], arm[0], 0.0]])
+        tau -= (j_body[:3] - skew @ j_body[3:]).T @ force
+        np.copyto(self._contact_point, point)
+
+    def joint_forces(self, data: pin.Data) -> list[tuple[int, pin.Force]]:
+        """The last contact force on the tool joint and its reaction on the body joint, each
+        in its joint's frame (``data`` holds the kinematics of the present state)."""
+        force = pin.Force(self.wrench[:3], np.zeros(3))
+        tool = data.oMi[self.tool_joint]
+        tip = self.model.frames[self.tool].placement
+        on_tool = (tool.inverse() * pin.SE3(np.eye(3), (tool * tip).translation)).act(force)
+        body = data.oMi[self.body_joint]
+        on_body = (body.inverse() * pin.SE3(np.eye(3), self._contact_point)).act(-force)
+        return [(self.tool_joint, on_tool), (self.body_joint, on_body)]
+
+
 class ClosedChainPlant(Plant):
     """A robot's closed chain with its actuators, sensors, friction, ratings and environment.
 
@@ -143,11 +219,15 @@ class ClosedChainPlant(Plant):
             for axis in WRENCH_AXES[:c.residualSize()])
         self._wrenches = [_AppliedWrench(model, frame, axes, source)
                           for frame, axes, source in parts.wrenches]
+        self._contacts = [_AppliedContact(model, config, f"plant.environment.contacts[{i}]")
+                          for i, config in enumerate(parts.contacts)]
         self.environment_wrench_names = tuple(
             f"{frame}{i}_{axis}" for i, (frame, _, _) in enumerate(parts.wrenches)
-            for axis in WRENCH_AXES)
+            for axis in WRENCH_AXES) + tuple(
+            f"contact{i}_{axis}" for i in range(len(parts.contacts)) for axis in WRENCH_AXES)
         self.sensors = JointWrenchSensors(model, parts.force_sensors, mechanism.constraints) \
             if parts.force_sensors else None
+        self._wrench_sensors = self._processing(parts)
         self.sensor_wrench_names = tuple(
             f"{name}_{axis}" for name, _ in parts.force_sensors for axis in WRENCH_AXES)
         self._ratio = np.asarray(mechanism.actuator_ratio, dtype=float)
@@ -168,7 +248,7 @@ class ClosedChainPlant(Plant):
                               "current to measure (only dc_motor_ball_screw has electrics)")
         self._exact_parts = self.actuators.current is not None or parts.friction is not None
         self._stage_dependent = (parts.friction is not None or parts.transmission is not None
-                                 or bool(self._wrenches))
+                                 or bool(self._wrenches) or bool(self._contacts))
         # motor side of a compliant transmission: state, midpoint state, accelerations
         self._motor_q, self._motor_v = np.zeros(n), np.zeros(n)
         self._motor_q_mid, self._motor_v_mid = np.zeros(n), np.zeros(n)
@@ -199,6 +279,13 @@ class ClosedChainPlant(Plant):
         self._time_s = 0.0
         self._events.clear()
         self._sync()
+        for i, contact in enumerate(self._contacts):
+            contact.law.reset()
+            r, _ = contact.relative_state(self.chain.q, self.chain.v)
+            contact.law.check_start(r, f"plant.environment.contacts[{i}]")
+        for sensor in self._wrench_sensors:
+            if sensor is not None:
+                sensor.reset()
         np.copyto(self._motor_q, self._joint_q)
         self._motor_v[:] = 0.0
         self._check_stiff_parts()
@@ -256,6 +343,7 @@ class ClosedChainPlant(Plant):
         motor_v = self._motor_v if self.parts.transmission is not None else self._joint_v
         self.actuators.advance(motor_v, dt_s)
         if self.parts.friction is not None:
+            self.parts.friction.set_position(self._joint_q)  # the table form's level
             self.parts.friction.advance(self._joint_v, dt_s)
 
     def _force(self, t_s: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> None:
@@ -284,6 +372,8 @@ class ClosedChainPlant(Plant):
             tau[self._v_index] += self.parts.friction.effort(self._stage_v)
         for wrench in self._wrenches:
             wrench.add_to(t_s, q, tau)
+        for contact in self._contacts:
+            contact.add_to(q, v, tau)
 
     def _advance_motor_sides(self) -> None:
         """qm += h vm(mid), vm += h am(mid): the midpoint rule's last stage."""
@@ -322,6 +412,8 @@ class ClosedChainPlant(Plant):
         if not exact:
             self._sync()
         self._time_s = t + dt_s
+        for contact in self._contacts:
+            contact.law.check_limit()
         ratings = self.parts.ratings
         if ratings is not None:
             np.multiply(self._joint_v, self._ratio, out=self._actuator_v)
@@ -343,7 +435,30 @@ class ClosedChainPlant(Plant):
         force = chain.data.lambda_c.copy()
         pin.forwardKinematics(chain.model, self.sensors.data, chain.q)
         external = [(w.joint_id, w.joint_force(self.sensors.data)) for w in self._wrenches]
+        for contact in self._contacts:
+            external += contact.joint_forces(self.sensors.data)
         return self.sensors.read(chain.q, chain.v, a, force, external)
+
+    def _processing(self, parts: PlantParts) -> list[WrenchSensor | None]:
+        """Each force sensor's measurement processing: its frame in the joint, and the
+        distal mass and centre of mass its tare removes."""
+        out: list[WrenchSensor | None] = []
+        model = self.chain.model
+        for (name, _), config, joint_id in zip(parts.force_sensors, parts.sensor_configs or
+                                               [None] * len(parts.force_sensors),
+                                               self.sensors.joint_ids if self.sensors else ()):
+            if config is None:
+                out.append(None)
+                continue
+            frame = _frame_id(model, config.frame,
+                              f"plant.sensors.force_torque.{name}.frame")
+            if model.frames[frame].parentJoint != joint_id:
+                raise ConfigError(f"plant.sensors.force_torque.{name}.frame: frame "
+                                  f"{config.frame!r} is not on the sensor's joint")
+            mass, com = subtree_mass_com(model, model.createData(), joint_id)
+            out.append(WrenchSensor(config, model.frames[frame].placement, mass, com,
+                                    model.gravity.linear))
+        return out
 
     def measure(self) -> Measurement:
         """What the sensors give now: encoder positions in actuator units, and the drives'
@@ -361,7 +476,13 @@ class ClosedChainPlant(Plant):
         if parts.drive_current is not None and m.current is not None:
             np.copyto(m.current, parts.drive_current.read(self.actuators.current))
         if self.sensors is not None and m.wrench is not None:
-            np.copyto(m.wrench, self._sensor_wrench())
+            exact = self._sensor_wrench()
+            data = self.sensors.data
+            for i, (sensor, joint) in enumerate(zip(self._wrench_sensors,
+                                                    self.sensors.joint_ids)):
+                part = exact[6 * i:6 * i + 6]
+                m.wrench[6 * i:6 * i + 6] = part if sensor is None else \
+                    sensor.read(part, data.oMi[joint].rotation)
         return m
 
     def truth(self) -> Truth:
@@ -379,8 +500,9 @@ class ClosedChainPlant(Plant):
             loop_closure_gap_m=chain.max_gap_m,
             motor_current=current.copy() if current is not None else np.zeros(0),
             internal_force=chain.constraint_force.copy(),
-            environment_wrench=np.concatenate([w.wrench for w in self._wrenches])
-            if self._wrenches else np.zeros(0),
+            environment_wrench=np.concatenate(
+                [w.wrench for w in self._wrenches] + [c.wrench for c in self._contacts])
+            if self._wrenches or self._contacts else np.zeros(0),
             sensor_wrench=self._sensor_wrench().copy() if self.sensors else np.zeros(0),
         )
 

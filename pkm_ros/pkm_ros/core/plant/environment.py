@@ -1,4 +1,4 @@
-"""External wrenches on the robot (e.g. a cutting force), and later its contacts.
+"""External wrenches on the robot (e.g. a cutting force) and its contacts (a sphere).
 
 A wrench w = (fx, fy, fz, mx, my, mz) [N, N*m] acts at the origin of a named Pinocchio frame,
 with its components along the ``world`` axes or the frame's own (``local``) axes. A source
@@ -28,7 +28,7 @@ YAML (``environment_from_mapping``)::
             value: [[0.0, 0, 0, 0, 0, 0, 0], [0.1, 0, 0, -80, 0, 0, 0]]
             unit: "s, N, N*m"
             source: "..."
-      contacts: []                    # none available yet
+      contacts: [{type: sphere, ...}]   # core/plant/contact.py
 
 The frame's existence is checked by the plant against its Pinocchio model.
 """
@@ -180,7 +180,7 @@ class EnvironmentConfig:
 
     Attributes:
         wrenches: External wrenches, in YAML order.
-        contacts: Contact objects (none available yet: always empty).
+        contacts: Contact objects (`pkm_ros.core.plant.contact.SphereContactConfig`).
     """
 
     wrenches: tuple[ExternalWrenchConfig, ...]
@@ -259,7 +259,8 @@ def environment_from_mapping(data: dict[str, Any], where: str) -> EnvironmentCon
 
     Raises:
         ConfigError: Unknown key, source type or axes; a wrench of other than 6 values; table
-            times not strictly increasing; a wrong unit or missing source; any contact.
+            times not strictly increasing; a wrong unit or missing source; a contact of another
+            type than sphere, or a malformed one.
     """
     for key in data:
         if key not in ("wrenches", "contacts"):
@@ -268,9 +269,14 @@ def environment_from_mapping(data: dict[str, Any], where: str) -> EnvironmentCon
     for key, value in lists.items():
         if not isinstance(value, list):
             raise ConfigError(f"{where}.{key}: expected a list, got {value!r}")
-    if lists["contacts"]:
-        contact = lists["contacts"][0]
+    from pkm_ros.core.plant.contact import contact_from_mapping
+
+    contacts = []
+    for i, contact in enumerate(lists["contacts"]):
         kind = contact.get("type") if isinstance(contact, dict) else contact
-        raise ConfigError(f"{where}.contacts[0]: contact type {kind!r} is not available yet")
+        if kind != "sphere":
+            raise ConfigError(f"{where}.contacts[{i}].type: expected sphere, got {kind!r}")
+        contacts.append(contact_from_mapping(contact, f"{where}.contacts[{i}]"))
     return EnvironmentConfig(wrenches=tuple(
-        _wrench(entry, f"{where}.wrenches[{i}]") for i, entry in enumerate(lists["wrenches"])))
+        _wrench(entry, f"{where}.wrenches[{i}]") for i, entry in enumerate(lists["wrenches"])),
+        contacts=tuple(contacts))

@@ -237,3 +237,38 @@ def test_unknown_plant_key_is_refused() -> None:
     """A misspelt part name is an error naming it, not a silently missing part."""
     with pytest.raises(ConfigError, match="unknown key 'fricton'"):
         build_plant(with_plant("planar2dof", fricton={}))
+
+
+def h4_workpiece_plant(**contact_changes: object):  # noqa: ANN201 (robot, plant, start pose)
+    """H-4 with its workpiece sphere and wrist sensor, the contact entry changed as given,
+    and the start pose of h4_ellipse_impedance."""
+    from pkm_ros.core.experiment import load_experiment
+    from pkm_ros.core.trajectories import build_trajectory
+
+    robot = load_robot("h4_workpiece")
+    robot.plant_section = copy.deepcopy(robot.plant_section)
+    contact = robot.plant_section["environment"]["contacts"][0]
+    contact.update(contact_changes)
+    experiment = load_experiment("h4_ellipse_impedance")
+    start = build_trajectory(experiment.trajectory, robot).start_pose()
+    return robot, build_plant(robot), start
+
+
+def test_a_start_pose_inside_the_obstacle_is_refused() -> None:
+    """A sphere so large that the start pose's tool tip is already inside it is refused at
+    reset, naming the contact's centre."""
+    _, plant, start = h4_workpiece_plant(radius=entry(0.5, "m"))
+    with pytest.raises(ConfigError, match=r"contacts\[0\]\.centre: the start pose's tool tip"):
+        plant.reset(start)
+
+
+def test_the_tared_wrist_sensor_reads_no_load_out_of_contact() -> None:
+    """Out of contact, at rest and held by the gravity torques, the tared wrist sensor reads
+    zero within its noise and quantisation (its weight removed), while the exact wrench
+    across the table joint carries the table's and the workpiece's weight."""
+    robot, plant, start = h4_workpiece_plant()
+    plant.reset(start)
+    reading = plant.measure().wrench
+    exact = plant.truth().sensor_wrench
+    assert np.max(np.abs(reading[:3])) < 1.5   # 0.2 N rms noise, 0.05 N steps
+    assert np.linalg.norm(exact[:3]) > 5.0      # a few kg of table and workpiece

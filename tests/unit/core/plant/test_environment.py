@@ -156,10 +156,10 @@ def test_bad_wrenches_are_refused(entry: dict[str, Any], message: str) -> None:
 
 
 def test_environment_level_errors() -> None:
-    """Any contact, an unknown key and a non-list are refused."""
+    """A contact of an unknown type, an unknown key and a non-list are refused."""
     with pytest.raises(ConfigError, match=re.escape(
-            "e.contacts[0]: contact type 'sphere' is not available yet")):
-        environment_from_mapping({"contacts": [{"type": "sphere"}]}, "e")
+            "e.contacts[0].type: expected sphere, got 'cube'")):
+        environment_from_mapping({"contacts": [{"type": "cube"}]}, "e")
     with pytest.raises(ConfigError, match=re.escape("e.wrench: unknown key")):
         environment_from_mapping({"wrench": []}, "e")
     with pytest.raises(ConfigError, match=re.escape("e.wrenches: expected a list")):

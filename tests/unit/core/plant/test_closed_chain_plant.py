@@ -239,7 +239,7 @@ def test_unknown_plant_key_is_refused() -> None:
         build_plant(with_plant("planar2dof", fricton={}))
 
 
-def h4_workpiece_plant(**contact_changes: object):  # noqa: ANN201 (robot, plant, start pose)
+def h4_workpiece_plant(**contact_changes: object) -> tuple[Robot, ClosedChainPlant, np.ndarray]:
     """H-4 with its workpiece sphere and wrist sensor, the contact entry changed as given,
     and the start pose of h4_ellipse_impedance."""
     from pkm_ros.core.experiment import load_experiment
@@ -266,7 +266,7 @@ def test_the_tared_wrist_sensor_reads_no_load_out_of_contact() -> None:
     """Out of contact, at rest and held by the gravity torques, the tared wrist sensor reads
     zero within its noise and quantisation (its weight removed), while the exact wrench
     across the table joint carries the table's and the workpiece's weight."""
-    robot, plant, start = h4_workpiece_plant()
+    _, plant, start = h4_workpiece_plant()
     plant.reset(start)
     reading = plant.measure().wrench
     exact = plant.truth().sensor_wrench

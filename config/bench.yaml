@@ -23,3 +23,9 @@ veloce/apd:
 veloce/affpd:
   experiment: veloce_p2p_affpd
   rates_hz: [10000]
+arrow/pidff:
+  experiment: arrow_pyramid_pidff_pass
+  rates_hz: [5000]
+h4/inverse_dynamics:
+  experiment: h4_sphere_circle_id
+  rates_hz: [1000]

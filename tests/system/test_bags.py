@@ -77,13 +77,13 @@ def test_run_records_every_loop_topic_in_each_storage(tmp_path: Path, ros_domain
 
 
 def test_reference_bags_cover_every_planar_scheme_and_stay_small() -> None:
-    """bags/ holds every planar scheme, each self-contained, < 1.4 MB in total (13 bags of
-    100 steps; the loop-closure forces and motor currents recorded since the one plant add
-    about 15 % per bag)."""
+    """bags/ holds every planar scheme, each self-contained, < 1.5 MB in total (14 bags of
+    100 steps: the loop-closure forces and motor currents recorded since the one plant add
+    about 15 % per bag, ARROW's two-controller bag 127 KiB)."""
     assert {"planar_p2p_computed_torque", "planar_p2p_pid",
             "planar_open_loop_force"} <= set(REFERENCE_BAGS)
     total = sum(f.stat().st_size for name in REFERENCE_BAGS for f in (BAGS / name).iterdir())
-    assert total < 1.4e6, total
+    assert total < 1.5e6, total
     for name in REFERENCE_BAGS:
         embedded = yaml.safe_load(bag_info(BAGS / name)["custom_data"]["pkm/experiment_yaml"])
         assert embedded["name"] == name
@@ -91,12 +91,15 @@ def test_reference_bags_cover_every_planar_scheme_and_stay_small() -> None:
 
 @pytest.mark.parametrize("name", REFERENCE_BAGS)
 def test_pkm_regress_on_each_reference_bag_is_identical(name: str, ros_domain: int, capfd) -> None:
-    """`pkm regress bags/NAME --controller <its scheme>`: exit 0, every command identical."""
+    """`pkm regress bags/NAME --controller <its scheme>`: exit 0, every command identical
+    (with several controllers, as ARROW's module and turntable, all of them run)."""
     from pkm_ros.tools.cli import main
 
     bag = BAGS / name
     info = bag_info(bag)
-    scheme = yaml.safe_load(info["custom_data"]["pkm/experiment_yaml"])["controller"]["scheme"]
+    embedded = yaml.safe_load(info["custom_data"]["pkm/experiment_yaml"])
+    scheme = (embedded["controllers"][0] if "controllers" in embedded else
+              embedded["controller"])["scheme"]
     commands = sum(t["message_count"] for t in info["topics_with_message_count"]
                    if t["topic_metadata"]["name"].startswith("/pkm/command/"))
     assert commands >= 100

@@ -139,7 +139,7 @@ class RegressNode(Node):
 
     def __init__(self, stream: Iterator[tuple[str, int, bytes]], command_kind: str,
                  final_stamp_ns: int, actuator_names: tuple[str, ...], timeout_s: float,
-                 **kwargs: Any) -> None:
+                 controllers: int = 1, **kwargs: Any) -> None:
         super().__init__("pkm_regress", **kwargs)
         self._stream = stream
         self._command_topic = topics.command_topic(command_kind)
@@ -157,9 +157,11 @@ class RegressNode(Node):
         self._waiting_ns: int | None = None
         self._last_state_ns = -1
         self._state_raw = b""
-        self._produced: dict[int, bytes] = {}
-        self._expected: dict[int, bytes] = {}
-        self._checked_names = False
+        # stamp -> actuator names -> serialized command (one message per controller)
+        self._produced: dict[int, dict[tuple[str, ...], bytes]] = {}
+        self._expected: dict[int, dict[tuple[str, ...], bytes]] = {}
+        self._answered: dict[int, set[tuple[str, ...]]] = {}
+        self._controllers = controllers
         self._last_progress = time.monotonic()
         self._resends = 0
         self._wall_start = 0.0
@@ -202,9 +204,9 @@ class RegressNode(Node):
                 self._peeked = item
                 break
             if topic in self._recorded_commands:
-                if t_ns not in self._expected:
-                    self._expected[t_ns] = raw
-                    self._match(t_ns)
+                names = tuple(self.comparison.effort(raw)[1])
+                self._expected.setdefault(t_ns, {}).setdefault(names, raw)
+                self._match(t_ns)
             elif topic == topics.ENCODER_STATE:
                 if t_ns <= self._last_state_ns:
                     continue  # a state the plant re-published for liveness
@@ -223,11 +225,14 @@ class RegressNode(Node):
             self._finish()
 
     def _match(self, t_ns: int) -> None:
-        produced = self._produced.get(t_ns)
-        expected = self._expected.get(t_ns)
-        if produced is not None and expected is not None:
-            del self._produced[t_ns], self._expected[t_ns]
-            self.comparison.compare(t_ns, produced, expected)
+        """Compare every produced command of ``t_ns`` that has its recorded counterpart (the
+        recorded message naming the same actuators)."""
+        produced, expected = self._produced.get(t_ns, {}), self._expected.get(t_ns, {})
+        for names in [n for n in produced if n in expected]:
+            self.comparison.compare(t_ns, produced.pop(names), expected.pop(names))
+        for table in (self._produced, self._expected):
+            if t_ns in table and not table[t_ns]:
+                del table[t_ns]
 
     def _on_command_for(self, topic: str):
         def on_command(raw: bytes) -> None:
@@ -238,18 +243,19 @@ class RegressNode(Node):
                            f"{self._command_topic}: a controller for another robot?")
                 return
             t_ns = cdr.stamp_ns(raw)
-            if t_ns != self._waiting_ns or t_ns in self._produced:
+            names = tuple(self.comparison.effort(raw)[1])
+            if t_ns != self._waiting_ns or names in self._answered.get(t_ns, ()):
                 return  # an answer to a re-published state
-            if not self._checked_names:
-                self._checked_names = True
-                names = self.comparison.effort(raw)[1]
-                if names and names != self._names:
-                    self._fail(f"the controller commands joints {names}; the bag's robot has "
-                               f"{self._names}: a controller for another robot?")
-                    return
-            self._produced[t_ns] = raw
+            if not set(names) <= set(self._names):
+                self._fail(f"the controller commands joints {list(names)}; the bag's robot "
+                           f"has {self._names}: a controller for another robot?")
+                return
+            self._produced.setdefault(t_ns, {})[names] = raw
+            self._answered.setdefault(t_ns, set()).add(names)
             self._match(t_ns)
-            self._advance()
+            if len(self._answered[t_ns]) >= self._controllers:
+                del self._answered[t_ns]
+                self._advance()
 
         return on_command
 
@@ -302,7 +308,7 @@ class RegressNode(Node):
     @property
     def unanswered(self) -> int:
         """Recorded commands left without a produced counterpart."""
-        return len(self._expected)
+        return sum(len(commands) for commands in self._expected.values())
 
     def finish_before_exit(self) -> None:
         """Let external readers acknowledge the last samples."""
@@ -364,27 +370,33 @@ def regress(bag: Path, controller: str, experiment_name: str | None = None,
             assert chosen.source is not None
             experiment_path = chosen.source
         kind = _controller_kind(controller)
+        specs = experiment.controller_specs()
         if kind != "scheme":
             return _run(bag, experiment, robot, timeout_s,
                         node_name=None if kind == EXTERNAL else controller)
         gains_from = chosen if experiment_name is not None else experiment
-        if gains_from.scheme != controller:
+        specs = gains_from.controller_specs()
+        if controller not in {spec.scheme for spec in specs}:
             raise RegressError(
                 f"experiment {gains_from.name} is for scheme '{gains_from.scheme}', not "
                 f"'{controller}': name an experiment with {controller} gains (--experiment)")
         from pkm_ros.tools.ros_env import DomainLease
 
-        # The controller loads the experiment file (its gains), at the bag's rate and duration.
-        parameters = {"experiment": str(experiment_path), "rate_hz": experiment.rate_hz,
-                      "duration_s": experiment.duration_s, "scheme": controller}
+        # Each controller loads the experiment file (its gains), at the bag's rate and
+        # duration; an experiment with several controllers runs them all (one command each).
+        common = {"experiment": str(experiment_path), "rate_hz": experiment.rate_hz,
+                  "duration_s": experiment.duration_s}
+        nodes = [(spec.name, {**common, "scheme": spec.scheme, "controller_name": spec.name})
+                 for spec in specs]
         with DomainLease():
-            return _run(bag, experiment, robot, timeout_s, scheme=controller,
-                        parameters=parameters)
+            return _run(bag, experiment, robot, timeout_s, controllers=nodes)
 
 
 def _run(bag: Path, experiment: Experiment, robot: Any, timeout_s: float,
-         scheme: str | None = None, parameters: dict[str, Any] | None = None,
+         controllers: list[tuple[str, dict[str, Any]]] | None = None,
          node_name: str | None = None) -> RegressResult:
+    """Regress in-process ``controllers`` ((node name, parameters) each) or, without them,
+    a running node (``node_name``, or any for external)."""
     from rclpy.experimental import EventsExecutor
     from rclpy.parameter import Parameter
 
@@ -396,24 +408,28 @@ def _run(bag: Path, experiment: Experiment, robot: Any, timeout_s: float,
         try:
             node = RegressNode(iter_raw(bag, wanted), robot.command_kind,
                                experiment.n_steps * experiment.period_ns, robot.actuator_names,
-                               timeout_s, context=context)
+                               timeout_s, controllers=len(experiment.controller_specs()),
+                               context=context)
             nodes.append(node)
             executor = EventsExecutor(context=context)
             executor.add_node(node)
-            if scheme is not None:
+            if controllers:
                 from pkm_ros.nodes.controller_node import ControllerNode
 
-                controller = ControllerNode(scheme, context=context, parameter_overrides=[
-                    Parameter(k, value=v) for k, v in (parameters or {}).items()])
-                nodes.append(controller)
-                executor.add_node(controller)
+                for name, parameters in controllers:
+                    controller = ControllerNode(parameters["scheme"], name=name,
+                                                context=context, parameter_overrides=[
+                                                    Parameter(k, value=v)
+                                                    for k, v in parameters.items()])
+                    nodes.append(controller)
+                    executor.add_node(controller)
             elif node_name is not None:
                 _wait_for_node(node, executor, node_name, timeout_s)
             while not node.done.done():
                 executor.spin_until_future_complete(node.done, timeout_sec=1.0)
             if node.error is not None:
                 raise RegressError(node.error)
-            if scheme is None:
+            if not controllers:
                 node.finish_before_exit()
             return RegressResult(node.comparison, node.states, node.unanswered, node.wall_s)
         finally:

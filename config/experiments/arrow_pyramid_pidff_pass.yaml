@@ -24,7 +24,9 @@ metrics:
   kind: machining                # seed 002 eq 55-58 and the redundancy figures (core/metric_sets/machining.py)
 paper:
   source: "seed 002 Table 3, experimental (the whole machining program on the real ARROW, laser-free: from the encoders)"
-  rmset_c_m: 7.0574e-06
-  rmser_c_deg: 0.0170
+  # the machine measured its Cartesian error from its encoders (no external sensor): beside
+  # our encoder-based RMSET_C / RMSER_C, not the plant-truth ones
+  rmset_c_encoder_m: 7.0574e-06
+  rmser_c_encoder_deg: 0.0170
   rmset_j_m: 6.8796e-06
   rmser_j_deg: 0.0240

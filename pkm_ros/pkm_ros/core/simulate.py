@@ -7,6 +7,7 @@ command pipeline (validation + delay) yields the applied command, the plant inte
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,8 +58,18 @@ def build_run(experiment: Experiment) -> RunObjects:
     return RunObjects(robot, plant, trajectory, slots)
 
 
-def simulate(experiment: Experiment, run: RunObjects | None = None) -> RunRecord:
-    """Run the experiment in-process and return its record (states 0..N, commands 0..N-1)."""
+PROGRESS_EVERY_STEPS = 1000
+
+
+def simulate(experiment: Experiment, run: RunObjects | None = None,
+             progress: Callable[[int], None] | None = None) -> RunRecord:
+    """Run the experiment in-process and return its record (states 0..N, commands 0..N-1).
+
+    Args:
+        experiment: What to run.
+        run: Its objects, if already built.
+        progress: Called with the step reached every PROGRESS_EVERY_STEPS steps.
+    """
     run = run or build_run(experiment)
     robot, plant, trajectory, slots = run.robot, run.plant, run.trajectory, run.slots
     n, n_act, n_task = experiment.n_steps, robot.n_actuators, len(robot.task_names)
@@ -98,6 +109,8 @@ def simulate(experiment: Experiment, run: RunObjects | None = None) -> RunRecord
         _record_row(record, k, measurement, plant.truth(), reference)
         if k == last:
             break
+        if progress is not None and k % PROGRESS_EVERY_STEPS == 0:
+            progress(k)
         for slot in slots:
             u[slot.indices] = slot.update(t, measurement, reference)
         record.command[k] = u

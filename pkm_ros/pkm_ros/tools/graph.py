@@ -10,6 +10,8 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -72,7 +74,8 @@ def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mc
 
 
 def run_composed(experiment: Experiment, bag: Path | None = None, storage: str = "mcap",
-                 compression: str = "none", timeout_s: float = 600.0) -> GraphResult:
+                 compression: str = "none", timeout_s: float = 600.0,
+                 progress: Callable[[int], None] | None = None) -> GraphResult:
     """All nodes in this process on one EventsExecutor; the recorder, if any, is handed every
     loop message by its publisher (no DDS subscription, see RecorderNode ``in_process``)."""
     from rclpy.experimental import EventsExecutor
@@ -103,7 +106,11 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
             executor = EventsExecutor(context=context)
             for node in nodes:
                 executor.add_node(node)
-            executor.spin_until_future_complete(plant.done, timeout_sec=timeout_s)
+            deadline = time.monotonic() + timeout_s
+            while not plant.done.done() and time.monotonic() < deadline:
+                executor.spin_until_future_complete(plant.done, timeout_sec=1.0)
+                if progress is not None:
+                    progress(plant.k)
             if recorder is not None:
                 executor.spin_until_future_complete(recorder.done, timeout_sec=30.0)
             if plant.outcome is None:

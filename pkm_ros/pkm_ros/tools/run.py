@@ -13,6 +13,7 @@ from pkm_ros.core.errors import PkmError
 from pkm_ros.core.experiment import Experiment
 from pkm_ros.core.record import RunRecord
 from pkm_ros.core.simulate import RunObjects, build_run, simulate
+from pkm_ros.tools.progress import Progress
 
 LAYOUTS = ("composed", "processes", "core")
 
@@ -57,10 +58,12 @@ def execute(experiment: Experiment, layout: str = "composed", bag: Path | None =
             storage: str = "mcap", compression: str = "none") -> Execution:
     """Validate, run and record ``experiment``; the ROS layouts always write a bag."""
     run = build_run(experiment)
+    progress = Progress(experiment.name, experiment.n_steps, experiment.period_s)
     if layout == "core":
         start = time.perf_counter()
-        record = simulate(experiment, run)
+        record = simulate(experiment, run, progress)
         wall = time.perf_counter() - start
+        progress.close()
         ok = record.status.get("level") == "OK"
         return Execution(run, record, ok, record.status.get("message", ""),
                          int(record.status.get("steps", len(record.t_s) - 1)), wall, None,
@@ -75,9 +78,13 @@ def execute(experiment: Experiment, layout: str = "composed", bag: Path | None =
     if bag.exists():
         raise PkmError(f"--bag: {bag} already exists (choose a new directory)")
     bag.parent.mkdir(parents=True, exist_ok=True)
-    graph = run_composed if layout == "composed" else run_processes
     with DomainLease():
-        result = graph(experiment, bag, storage=storage, compression=compression)
+        if layout == "composed":
+            result = run_composed(experiment, bag, storage=storage, compression=compression,
+                                  progress=progress)
+        else:  # the plant runs in its own process: no progress line
+            result = run_processes(experiment, bag, storage=storage, compression=compression)
+    progress.close()
     record = read_record(bag, run.robot.task_names, run.robot.command_kind)
     return Execution(run, record, result.ok, result.message, result.steps, result.wall_s, bag,
                      experiment.period_s)

@@ -44,7 +44,8 @@ ROTATION = ("yaw", "roll")
 MODULE = slice(0, 6)
 TURNTABLE = slice(6, 8)
 SATURATION_TOL = 1e-9  # relative: an effort within this of its limit is saturated
-PAPER_KEYS = (("rmset_c_m", "RMSET_C [m]"), ("rmser_c_deg", "RMSER_C [deg]"),
+# Table 3's criteria as the machine measured them, from its encoders (no external sensor)
+PAPER_KEYS = (("rmset_c_encoder_m", "RMSET_C enc [m]"), ("rmser_c_encoder_deg", "RMSER_C enc"),
               ("rmset_j_m", "RMSET_J [m]"), ("rmser_j_deg", "RMSER_J [deg]"))
 
 

@@ -108,7 +108,7 @@ def test_window_and_refusals() -> None:
                                  duration_s=6.0)
     values, unavailable = machining.compute_window(experiment, None, record())
     assert values == {"n_samples": 0}
-    assert "rmset_c_m" in unavailable
+    assert "rmset_c_encoder_m" in unavailable
     bad = record()
     bad.task_names = ("x", "y", "z", "theta_z", "roll")
     with pytest.raises(ConfigError, match="lacks yaw"):
@@ -116,10 +116,12 @@ def test_window_and_refusals() -> None:
 
 
 def test_compare_lines_put_the_paper_beside() -> None:
-    """compare_lines lists each run's eq 55-58 figures and the paper's Table 3 row."""
+    """compare_lines lists each run's eq 55-58 figures (Cartesian ones from the encoders, as
+    the paper measured them) and the paper's Table 3 row."""
     m = machining.machining_metrics(ROBOT, record(), 0.0, 1.0)
-    paper = {"rmset_c_m": 7.0574e-06, "rmser_c_deg": 0.0170, "rmset_j_m": 6.8796e-06,
-             "rmser_j_deg": 0.0240}
+    paper = {"rmset_c_encoder_m": 7.0574e-06, "rmser_c_encoder_deg": 0.0170,
+             "rmset_j_m": 6.8796e-06, "rmser_j_deg": 0.0240}
     lines = machining.compare_lines(["a"], {"a": m}, [SimpleNamespace(paper=paper)])
-    assert any(line.startswith("a ") and "3.0000e-06" in line for line in lines)
+    ours = f"{m['rmset_c_encoder_m']:.4e}"
+    assert any(line.startswith("a ") and ours in line for line in lines)
     assert any("7.0574e-06" in line for line in lines)

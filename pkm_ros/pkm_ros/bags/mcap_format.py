@@ -6,13 +6,14 @@ from __future__ import annotations
 import struct
 import sys
 
+# the chunk codec, re-exported for the writer and the recovery
 if sys.version_info >= (3, 14):  # pragma: no cover
-    pass
+    from compression import zstd as zstd
 else:
-    pass
+    from backports import zstd as zstd
 
 MAGIC = b"\x89MCAP0\r\n"
-LIBRARY = "pkm_ros bag_writer"
+LIBRARY = "pkm_ros bags"
 METADATA_NAME = "pkm"  # MCAP metadata record holding the custom data, written at open
 ROSBAG2_METADATA = "rosbag2"  # rosbag2's own record, written at close
 NEVER = 2**63 - 1

@@ -40,6 +40,7 @@ from pkm_ros.bags.mcap_format import (
     map_field,
     mcap_record,
     string_field,
+    zstd,
 )
 from pkm_ros.bags.metadata import (
     DEFAULT_CHUNK_SIZE,
@@ -50,10 +51,6 @@ from pkm_ros.bags.metadata import (
 )
 from pkm_ros.bags.writer import BagWriter
 
-if sys.version_info >= (3, 14):  # pragma: no cover
-    from compression import zstd
-else:
-    from backports import zstd
 
 class McapBagWriter(BagWriter):
     """Chunked MCAP storage written incrementally; see the module docstring for the layout."""

@@ -40,15 +40,12 @@ from pkm_ros.bags.mcap_format import (
     map_field,
     mcap_record,
     string_field,
+    zstd,
 )
 from pkm_ros.bags.mcap_writer import McapBagWriter, swapped
 from pkm_ros.bags.metadata import BagWriteError, Topic, bag_metadata, write_metadata_file
 from pkm_ros.core.errors import PkmError
 
-if sys.version_info >= (3, 14):  # pragma: no cover
-    from compression import zstd
-else:
-    from backports import zstd
 
 @dataclass
 class McapScan:

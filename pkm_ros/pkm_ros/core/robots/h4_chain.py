@@ -21,12 +21,12 @@ Spanning tree (nv = 20) and loop closures (15 rows, 5 DOF left):
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
+from pkm_ros.core.robots.forearm import universal_forearm_state
 from pkm_ros.core.robots.h4 import AXIS, SIDE
 
 if TYPE_CHECKING:
@@ -146,18 +146,9 @@ def chain_state(robot: H4, model: pin.Model, layout: H4Layout, X: np.ndarray,
     for i in range(4):
         Q[layout.arm_q[i]] = q[i]
         V[layout.arm_v[i]] = q_dot[i]
-        w = robot.tangential[i]
-        frame = np.column_stack([robot.radial[i], w, AXIS])
-        R_arm = frame @ pin.exp3(np.array([0.0, q[i], 0.0]))
-        n, n_dot = s[i] / ell, s_dot[i] / ell
-        b = R_arm.T @ n
-        b_dot = R_arm.T @ (n_dot - np.cross(q_dot[i] * w, n))
-        phi2 = math.asin(float(np.clip(b[1], -1.0, 1.0)))
-        phi1 = math.atan2(-float(b[0]), -float(b[2]))
-        c1, s1, c2, s2 = math.cos(phi1), math.sin(phi1), math.cos(phi2), math.sin(phi2)
-        # b = (-sin phi1 cos phi2, sin phi2, -cos phi1 cos phi2) for R = Ry(phi1) Rx(phi2)
-        jac = np.array([[-c1 * c2, s1 * s2], [0.0, c2], [s1 * c2, c1 * s2]])
-        rates = np.linalg.lstsq(jac, b_dot, rcond=None)[0]
+        phi1, phi2, rates = universal_forearm_state(
+            robot.radial[i], robot.tangential[i], AXIS, q[i], q_dot[i], s[i],
+            s_dot[i], ell)
         Q[layout.forearm_q[i]:layout.forearm_q[i] + 2] = (phi1, phi2)
         V[layout.forearm_v[i]:layout.forearm_v[i] + 2] = rates
     left, right = int(np.argmax(SIDE < 0)), int(np.argmax(SIDE > 0))

@@ -9,7 +9,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -203,3 +203,38 @@ def merged(base: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
         else:
             out[key] = value
     return out
+
+
+Inherit = Callable[[dict[str, Any], dict[str, Any]], tuple[dict[str, Any], dict[str, Any]]]
+
+
+def load_extending(path: Path, kind: str, inherit: Inherit | None = None,
+                   chain: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """A config file's mapping on top of the one of the same ``kind`` it ``extends`` (if any),
+    merged key by key (`merged`).
+
+    Args:
+        path: The file.
+        kind: Its config folder (``robots``, ``experiments``) where ``extends`` is looked up.
+        inherit: (parent, child) -> (parent, child) adjusted before merging (what a child
+            does not inherit).
+        chain: Files already on the way (cycle detection).
+
+    Raises:
+        ConfigError: A malformed ``extends`` or a file that extends itself.
+    """
+    data = load_yaml(path)
+    base = data.pop("extends", None)
+    if base is None:
+        return data
+    if not isinstance(base, str) or not base:
+        article = "an" if kind[0] in "aeiou" else "a"
+        raise ConfigError(f"{path.stem}.extends: expected {article} {kind[:-1]} name, got "
+                          f"{base!r}")
+    base_path = resolve(kind, base)
+    if base_path.resolve() in (path.resolve(), *chain):
+        raise ConfigError(f"{path.stem}.extends: {base} extends itself (directly or not)")
+    parent = load_extending(base_path, kind, inherit, (path.resolve(), *chain))
+    if inherit is not None:
+        parent, data = inherit(parent, data)
+    return merged(parent, data)

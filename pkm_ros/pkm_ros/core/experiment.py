@@ -8,7 +8,7 @@ from typing import Any
 
 import yaml
 
-from pkm_ros.core.config import load_yaml, merged, number, resolve, section
+from pkm_ros.core.config import load_extending, load_yaml, merged, number, resolve, section
 from pkm_ros.core.errors import ConfigError
 
 TIMING_MODES = ("lockstep",)
@@ -144,36 +144,26 @@ def _positive(value: float, name: str) -> float:
     return float(value)
 
 
-def _experiment_data(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
-    """The experiment file's mapping, on top of the experiment it ``extends`` (if any).
-
-    The base's ``name`` is not inherited: a variant is named by its own file.
-    """
-    data = load_yaml(path)
-    base = data.pop("extends", None)
-    if base is None:
-        return data
-    if not isinstance(base, str) or not base:
-        raise ConfigError(f"{path.stem}.extends: expected an experiment name, got {base!r}")
-    base_path = resolve("experiments", base)
-    if base_path.resolve() in (path.resolve(), *chain):
-        raise ConfigError(f"{path.stem}.extends: {base} extends itself (directly or not)")
-    inherited = _experiment_data(base_path, (path.resolve(), *chain))
-    inherited.pop("name", None)
-    # The paper's figures belong to the experiment they were measured on: a variant (other
-    # gains, waypoints, encoders) is comparable only if it says so, with `paper: inherit` or
-    # `paper: {inherit: true, ...}` (its keys then override the parent's, e.g. the source).
-    parent_paper = inherited.pop("paper", None) or {}
-    paper = data.get("paper")
+def _inherit(parent: dict[str, Any], child: dict[str, Any]
+             ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """What a variant does not take from the experiment it extends: its ``name`` (a variant
+    is named by its own file), the other form of controller list, and the paper's figures,
+    which belong to the experiment they were measured on: a variant (other gains,
+    waypoints, encoders) is comparable only if it says so, with ``paper: inherit`` or
+    ``paper: {inherit: true, ...}`` (its keys then override the parent's, e.g. the source)."""
+    parent = dict(parent)
+    parent.pop("name", None)
+    parent_paper = parent.pop("paper", None) or {}
+    paper = child.get("paper")
     if paper == "inherit":
-        data = {**data, "paper": parent_paper}
+        child = {**child, "paper": parent_paper}
     elif isinstance(paper, dict) and paper.get("inherit") is True:
-        data = {**data, "paper": merged(parent_paper, {k: v for k, v in paper.items()
-                                                        if k != "inherit"})}
+        child = {**child, "paper": merged(parent_paper, {k: v for k, v in paper.items()
+                                                          if k != "inherit"})}
     for one, other in (("controller", "controllers"), ("controllers", "controller")):
-        if one in data:
-            inherited.pop(other, None)
-    return merged(inherited, data)
+        if one in child:
+            parent.pop(other, None)
+    return parent, child
 
 
 def load_experiment(name_or_path: str | Path) -> Experiment:
@@ -184,7 +174,7 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
     ``paper:`` figures unless it says ``paper: inherit`` (or ``paper: {inherit: true, ...}``).
     """
     path = resolve("experiments", name_or_path)
-    data = _experiment_data(path)
+    data = load_extending(path, "experiments", _inherit)
     where = path.stem
     robot = data.get("robot")
     if not isinstance(robot, str) or not robot:

@@ -121,3 +121,15 @@ def test_every_shipped_experiment_builds_its_run(name: str) -> None:
     run = build_run(experiment)
     assert experiment.name == name
     assert run.controller.scheme == experiment.scheme
+
+
+def test_a_robot_yaml_extends_another_and_overrides_what_it_sets() -> None:
+    """veloce_x4_encoder is veloce.yaml with another encoder resolution: the rest (geometry,
+    actuators) is the base's."""
+    from pkm_ros.core.robots import load_robot
+
+    base, variant = load_robot("veloce"), load_robot("veloce_x4_encoder")
+    assert variant.name == "veloce_x4_encoder" and variant.params == base.params
+    assert variant.plant_section["actuators"] == base.plant_section["actuators"]
+    assert variant.plant_section["sensors"]["encoder"]["resolution"]["value"] == \
+        pytest.approx(2 * 3.141592653589793 / 20000, rel=1e-12)

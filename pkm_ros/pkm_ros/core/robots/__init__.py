@@ -10,7 +10,7 @@ import importlib
 from pathlib import Path
 from typing import Any
 
-from pkm_ros.core.config import load_yaml, merged, resolve
+from pkm_ros.core.config import load_extending, resolve
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.robots.base import Robot
 
@@ -25,18 +25,9 @@ def load_robot(name_or_path: str | Path) -> Robot:
     return robot_from_dict(robot_data(path), where=path.stem)
 
 
-def robot_data(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
+def robot_data(path: Path) -> dict[str, Any]:
     """A robot YAML's mapping, on top of the robot it ``extends`` (if any)."""
-    data = load_yaml(path)
-    base = data.pop("extends", None)
-    if base is None:
-        return data
-    if not isinstance(base, str) or not base:
-        raise ConfigError(f"{path.stem}.extends: expected a robot name, got {base!r}")
-    base_path = resolve("robots", base)
-    if base_path.resolve() in (path.resolve(), *chain):
-        raise ConfigError(f"{path.stem}.extends: {base} extends itself (directly or not)")
-    return merged(robot_data(base_path, (path.resolve(), *chain)), data)
+    return load_extending(path, "robots")
 
 
 def robot_from_dict(data: dict[str, Any], where: str = "robot") -> Robot:

@@ -1,6 +1,6 @@
-"""The state of a Delta-like parallelogram forearm modelled as its centre line on a
-universal joint at the elbow (VELOCE, H-4): the two joint angles and rates that align it
-with the elbow-to-plate vector."""
+"""A Delta-like rear arm with its parallelogram forearm modelled as the centre line on a
+universal joint at the elbow (VELOCE, H-4): the Pinocchio joints, and the two forearm angles
+and rates that align it with the elbow-to-plate vector."""
 
 from __future__ import annotations
 
@@ -39,3 +39,18 @@ def universal_forearm_state(radial: np.ndarray, axis: np.ndarray, vertical: np.n
     jac = np.array([[-c1 * c2, s1 * s2], [0.0, c2], [s1 * c2, c1 * s2]])
     rates = np.linalg.lstsq(jac, b_dot, rcond=None)[0]
     return phi1, phi2, rates
+
+
+def add_arm_and_forearm(model: pin.Model, frame: np.ndarray, base_point: np.ndarray,
+                        arm_length_m: float, arm_body: pin.Inertia, forearm_body: pin.Inertia,
+                        number: int) -> tuple[int, int]:
+    """Add motor joint ``q<number>`` (revolute about the frame's y axis at ``base_point``,
+    the arm along its x axis) and the elbow's universal joint ``forearm<number>`` (axes: the
+    motor axis, then the arm's radial axis); return their joint ids."""
+    arm = model.addJoint(0, pin.JointModelRY(), pin.SE3(frame, base_point), f"q{number}")
+    model.appendBodyToJoint(arm, arm_body, pin.SE3.Identity())
+    forearm = model.addJoint(
+        arm, pin.JointModelUniversal(np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0])),
+        pin.SE3(np.eye(3), np.array([arm_length_m, 0.0, 0.0])), f"forearm{number}")
+    model.appendBodyToJoint(forearm, forearm_body, pin.SE3.Identity())
+    return arm, forearm

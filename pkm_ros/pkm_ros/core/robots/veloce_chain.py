@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from pkm_ros.core.robots.forearm import universal_forearm_state
+from pkm_ros.core.robots.forearm import add_arm_and_forearm, universal_forearm_state
 
 if TYPE_CHECKING:
     from pkm_ros.core.robots.veloce import Payload, Veloce
@@ -80,13 +80,8 @@ def build_pinocchio(robot: Veloce, payload: Payload,
     arms, forearms = [], []
     for i in range(4):
         frame = np.column_stack([robot.radial[i], robot.tangential[i], [0.0, 0.0, 1.0]])
-        arm = model.addJoint(0, pin.JointModelRY(), pin.SE3(frame, robot.base_points[i]),
-                             f"q{i + 1}")
-        model.appendBodyToJoint(arm, arm_body, pin.SE3.Identity())
-        forearm = model.addJoint(
-            arm, pin.JointModelUniversal(np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0])),
-            pin.SE3(np.eye(3), np.array([L, 0.0, 0.0])), f"forearm{i + 1}")
-        model.appendBodyToJoint(forearm, forearm_body, pin.SE3.Identity())
+        arm, forearm = add_arm_and_forearm(model, frame, robot.base_points[i], L, arm_body,
+                                           forearm_body, i + 1)
         arms.append(arm)
         forearms.append(forearm)
     plate_inertia = PLATE_ROTARY_INERTIA_KG_M2 * np.eye(3)

@@ -15,6 +15,8 @@ import statistics
 import time
 from typing import Any
 
+import numpy as np
+
 from pkm_ros.core.config import config_dir, load_yaml
 from pkm_ros.core.experiment import Experiment, load_experiment
 from pkm_ros.core.simulate import build_run, simulate
@@ -27,13 +29,15 @@ def _core(experiment: Experiment) -> dict[str, float]:
     wall = time.perf_counter() - start
     run = build_run(experiment)
     plant_us, controller_us = [], []
-    trajectory, plant, controller = run.trajectory, run.plant, run.controller
+    trajectory, plant = run.trajectory, run.plant
+    u = np.zeros(run.robot.n_actuators)
     for k in range(min(experiment.n_steps, 2000)):
         t = k * experiment.period_s
         reference = trajectory.sample(t)
         measurement = plant.measure()
         t0 = time.perf_counter()
-        u = controller.update(t, measurement, reference)
+        for slot in run.slots:  # every controller of the experiment (ARROW has two)
+            u[slot.indices] = slot.update(t, measurement, reference)
         t1 = time.perf_counter()
         plant.step(u, experiment.period_s)
         t2 = time.perf_counter()

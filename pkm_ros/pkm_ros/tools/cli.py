@@ -37,6 +37,9 @@ def _run(args: argparse.Namespace) -> int:
     from pkm_ros.tools.report import print_metrics
     from pkm_ros.tools.run import execute
 
+    if args.layout == "core" and args.bag:
+        raise ConfigError("--bag: the core layout records no bag (use --layout composed or "
+                          "processes to write one)")
     experiment = load_experiment(args.experiment)
     with contextlib.ExitStack() as stack:
         if args.gcode:
@@ -49,7 +52,8 @@ def _run(args: argparse.Namespace) -> int:
     print(f"{experiment.name}: {done.run.robot.name}, {experiment.scheme}, "
           f"{experiment.rate_hz:g} Hz, {args.layout} layout, {done.steps} steps in "
           f"{done.wall_s:.3f} s wall (real-time factor {done.real_time_factor:.2f})")
-    print(f"bag: {done.bag}")
+    if done.bag is not None:
+        print(f"bag: {done.bag}")
     if not done.ok:
         print(f"pkm: run stopped: {done.message} (bag written so far: {done.bag})",
               file=sys.stderr)

@@ -55,8 +55,8 @@ def _run(args: argparse.Namespace) -> int:
     if done.bag is not None:
         print(f"bag: {done.bag}")
     if not done.ok:
-        print(f"pkm: run stopped: {done.message} (bag written so far: {done.bag})",
-              file=sys.stderr)
+        kept = f" (bag written so far: {done.bag})" if done.bag is not None else ""
+        print(f"pkm: run stopped: {done.message}{kept}", file=sys.stderr)
         return 1
     print_metrics(experiment, done.run.trajectory, done.record,
                   Path(args.metrics_json) if args.metrics_json else None,

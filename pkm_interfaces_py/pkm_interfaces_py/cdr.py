@@ -177,6 +177,23 @@ class TwistStampedCdr(_StampedCdr):
         return bytes(self._buffer)
 
 
+class WrenchStampedCdr(_StampedCdr):
+    """geometry_msgs/msg/WrenchStamped: force x y z [N], torque x y z [N*m] in ``frame_id``."""
+
+    def __init__(self, frame_id: str) -> None:
+        layout = _Layout()
+        stamp = _header(layout, frame_id)
+        offset = layout.doubles(6, sequence=False)
+        super().__init__(layout, stamp)
+        self._values = layout.view(offset, 6)
+
+    def serialize(self, t_ns: int, wrench: np.ndarray) -> bytes:
+        """Stamp and write (fx, fy, fz, mx, my, mz); return the bytes."""
+        self.set_stamp(t_ns)
+        self._values[:] = wrench
+        return bytes(self._buffer)
+
+
 class ClockCdr(_StampedCdr):
     """rosgraph_msgs/msg/Clock."""
 

@@ -52,6 +52,7 @@ class Channel:
 
 
 JOINT_STATE = "sensor_msgs/msg/JointState"
+WRENCH_STAMPED = "geometry_msgs/msg/WrenchStamped"
 TRAJECTORY = "trajectory_msgs/msg/JointTrajectory"
 
 
@@ -84,6 +85,9 @@ CHANNELS: tuple[Channel, ...] = (
             "exact platform pose (frame base)", {"truth_X": "pose"}),
     Channel(topics.TRUTH_TWIST, "geometry_msgs/msg/TwistStamped", "plant",
             "exact platform velocity"),
+    Channel(topics.TRUTH_TASK, JOINT_STATE, "plant",
+            "exact task coordinates by name, for tasks a pose cannot hold (H-4's alpha)",
+            {"truth_X": "position"}, optional=True),
     Channel(topics.TRUTH_ACTUATORS, JOINT_STATE, "plant",
             "exact actuator position and velocity, effort applied after saturation",
             {"truth_q": "position", "truth_q_dot": "velocity", "effort": "effort"}),
@@ -111,10 +115,14 @@ def plant_effort_channels() -> tuple[Channel, ...]:
     return tuple(c for c in CHANNELS if c.value.startswith("truth."))
 
 
-def recorded_topics(command_kind: str, present: tuple[str, ...] = ()) -> dict[str, str]:
+def recorded_topics(command_kind: str, present: tuple[str, ...] = (),
+                    force_sensors: tuple[str, ...] = ()) -> dict[str, str]:
     """topic -> type of every channel a run of a robot with ``command_kind`` commands records:
-    the fixed ones and the optional ones in ``present``."""
+    the fixed ones, the optional ones in ``present`` and the measured wrench of each sensor
+    named in ``force_sensors`` (`topics.force_sensor_topic`, WrenchStamped)."""
     command = topics.command_topic(command_kind)
-    return {c.topic: c.msgtype for c in CHANNELS
-            if (c.source != "controller" or c.topic in (command, topics.CONTROLLER_STATE))
-            and (not c.optional or c.topic in present or c.topic == topics.CONTROLLER_STATE)}
+    recorded = {c.topic: c.msgtype for c in CHANNELS
+                if (c.source != "controller" or c.topic in (command, topics.CONTROLLER_STATE))
+                and (not c.optional or c.topic in present or c.topic == topics.CONTROLLER_STATE)}
+    recorded.update((topics.force_sensor_topic(name), WRENCH_STAMPED) for name in force_sensors)
+    return recorded

@@ -31,6 +31,11 @@ def slot_indices(names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
     return np.array(task, dtype=int), np.array(slot, dtype=int)
 
 
+def pose_holds(names: Sequence[str]) -> bool:
+    """Whether a pose (and twist) holds every task coordinate in ``names``."""
+    return len(slot_indices(names)[0]) == len(names)
+
+
 def zyx_quaternion(roll: float, pitch: float, yaw: float) -> Quaternion:
     """(qx, qy, qz, qw) of R = Rz(yaw) Ry(pitch) Rx(roll)."""
     cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)

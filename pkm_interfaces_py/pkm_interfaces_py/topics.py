@@ -8,6 +8,9 @@ REFERENCE_JOINT = "/pkm/reference/joint"  # trajectory_msgs/JointTrajectory chun
 REFERENCE_TASK = "/pkm/reference/task"  # trajectory_msgs/JointTrajectory chunks, task names
 TRUTH_POSE = "/pkm/truth/pose"  # geometry_msgs/PoseStamped, plant -> metrics, RViz
 TRUTH_TWIST = "/pkm/truth/twist"  # geometry_msgs/TwistStamped
+# sensor_msgs/JointState position: every task coordinate by name, when the task has one a pose
+# cannot hold (e.g. the H-4's table angle alpha)
+TRUTH_TASK = "/pkm/truth/task"
 TRUTH_ACTUATORS = "/pkm/truth/actuators"  # sensor_msgs/JointState: exact q, q_dot, applied effort
 # Truth channels a plant has when its parts give them: sensor_msgs/JointState, values in effort,
 # one named entry each (the plant's ``*_names``).
@@ -17,6 +20,7 @@ TRUTH_ENVIRONMENT_WRENCH = "/pkm/truth/environment_wrench"  # [N, N*m] <frame><i
 TRUTH_SENSOR_WRENCH = "/pkm/truth/sensor_wrench"  # [N, N*m] exact wrench, <sensor>_<fx..mz>
 TRUTH_CHANNELS = (TRUTH_MOTOR_CURRENT, TRUTH_INTERNAL_FORCES, TRUTH_ENVIRONMENT_WRENCH,
                   TRUTH_SENSOR_WRENCH)
+FORCE_SENSOR_WRENCH = "/pkm/sensors/{name}/wrench"  # geometry_msgs/WrenchStamped, measured
 CONTROLLER_STATE = "/pkm/controller/state"  # sensor_msgs/JointState: scheme internals (estimates)
 DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/DiagnosticArray, all nodes, low rate
 
@@ -28,6 +32,12 @@ _COMMAND = {
 }
 # Command topics of bags recorded before the effort interface (2026-12): read, never written.
 LEGACY_COMMAND_TOPICS = {"effort": ("/pkm/command/force", "/pkm/command/torque")}
+
+
+def force_sensor_topic(sensor_name: str) -> str:
+    """Topic of one force/torque sensor's measured (tared, noisy, quantized) wrench,
+    geometry_msgs/WrenchStamped in the sensor's frame (header.frame_id), plant -> controllers."""
+    return FORCE_SENSOR_WRENCH.format(name=sensor_name)
 
 
 def command_topic(command_kind: str) -> str:

@@ -112,3 +112,31 @@ def test_two_controllers_sharing_the_robot_agree_across_layouts(ros_domain: int,
         recorded = read_record(tmp_path / layout, TASK, "effort")
         assert_array_equal(recorded.encoder, core.encoder)
         assert_array_equal(recorded.command[:-1], core.command[:-1])
+
+
+def test_impedance_gets_the_force_sensor_over_ros(ros_domain: int, tmp_path: Path) -> None:
+    """H-4 impedance control reads the plant's noisy force sensor from its WrenchStamped topic:
+    both layouts command what the core loop commands, the bag holds the whole task pose (the
+    table angle alpha a PoseStamped cannot carry), and regress replays the recorded wrench."""
+    from rosbags.highlevel import AnyReader
+
+    from pkm_ros.tools.regress import regress
+
+    experiment = load_experiment("h4_ellipse_impedance").with_overrides(duration_s=0.05)
+    core = simulate(experiment)
+    for layout, runner in (("composed", run_composed), ("processes", run_processes)):
+        result = runner(experiment, tmp_path / layout)
+        assert result.ok and result.steps == 50, (layout, result.message)
+        recorded = read_record(tmp_path / layout, core.task_names, "effort")
+        assert_array_equal(recorded.encoder, core.encoder)
+        assert_array_equal(recorded.command[:-1], core.command[:-1])
+        assert_array_equal(recorded.truth_X, core.truth_X)
+        with AnyReader([tmp_path / layout]) as reader:
+            (connection,) = [c for c in reader.connections
+                             if c.topic == "/pkm/sensors/wrist/wrench"]
+            assert connection.msgtype == "geometry_msgs/msg/WrenchStamped"
+            frames = {reader.deserialize(raw, connection.msgtype).header.frame_id
+                      for _, _, raw in reader.messages([connection])}
+            assert connection.msgcount == 51 and frames == {"table"}
+    result = regress(tmp_path / "composed", "impedance")
+    assert result.comparison.compared == result.comparison.identical == 50

@@ -79,7 +79,7 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
     commands = {topics.command_topic(command_kind),
                 *topics.LEGACY_COMMAND_TOPICS.get(command_kind, ())}
     wanted = {topics.ENCODER_STATE, *commands, topics.REFERENCE_JOINT, topics.REFERENCE_TASK,
-              topics.TRUTH_POSE, topics.TRUTH_ACTUATORS, topics.DIAGNOSTICS,
+              topics.TRUTH_POSE, topics.TRUTH_TASK, topics.TRUTH_ACTUATORS, topics.DIAGNOSTICS,
               topics.CONTROLLER_STATE, *topics.TRUTH_CHANNELS}
     command_parts: dict[int, list[object]] = {}  # stamp -> command messages (by name)
     status: dict[str, str] = {}
@@ -130,9 +130,12 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
 
     n_act, n_task = len(names), len(task_names)
     truth_X = np.full((len(stamps), n_task), np.nan)
+    tasks = per_topic[topics.TRUTH_TASK]
     for i, t in enumerate(stamps):
-        pose = per_topic[topics.TRUTH_POSE].get(t)
-        if pose is not None:
+        pose, task = per_topic[topics.TRUTH_POSE].get(t), tasks.get(t)
+        if task is not None:  # every coordinate (robots whose task a pose cannot hold)
+            truth_X[i] = task.position
+        elif pose is not None:
             p, o = pose.pose.position, pose.pose.orientation
             truth_X[i] = position_quaternion_to_task(task_names, (p.x, p.y, p.z),
                                                      (o.x, o.y, o.z, o.w))

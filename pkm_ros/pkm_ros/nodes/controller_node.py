@@ -14,6 +14,7 @@ import array
 from typing import Any
 
 import numpy as np
+from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -24,6 +25,7 @@ from pkm_ros.core.controllers import check_subset, load_scheme
 from pkm_ros.core.controllers.slot import ControllerSlot
 from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import ControllerSpec, Experiment
+from pkm_ros.core.plant.assembly import force_sensor_frames
 from pkm_ros.core.robots import load_robot
 from pkm_ros.core.robots.subset import RobotSubset
 from pkm_ros.core.types import Measurement, Reference
@@ -107,6 +109,18 @@ class ControllerNode(Node):
             self._task_references = {}
             self.create_subscription(convert.JointTrajectory, topics.REFERENCE_TASK,
                                      self.on_task_reference, qos.LOOP)
+        self._wrenches: dict[int, tuple[np.ndarray, set[int]]] | None = None
+        if self.scheme.uses_wrench:
+            sensors = force_sensor_frames(robot)
+            if not sensors:
+                raise ConfigError(f"{scheme}: needs a force/torque sensor and robot "
+                                  f"{robot.name} has none (plant.sensors.force_torque)")
+            self._wrenches = {}
+            for i, (sensor, _) in enumerate(sensors):
+                self.create_subscription(
+                    WrenchStamped, topics.force_sensor_topic(sensor),
+                    lambda msg, i=i: self.on_wrench(i, msg), qos.LOOP)
+            self._n_sensors = len(sensors)
         finish_with_plant(self, self.done)
 
     # -- gains as parameters ----------------------------------------------------------------------
@@ -158,11 +172,28 @@ class ControllerNode(Node):
                 self._task_references[t_ns] = (X, X_dot, X_ddot)
         self._try_update()
 
+    def on_wrench(self, sensor: int, msg: WrenchStamped) -> None:
+        """Store force sensor ``sensor``'s wrench by stamp."""
+        assert self._wrenches is not None
+        t_ns = convert.stamp_ns(msg.header.stamp)
+        if t_ns <= self._answered_ns:
+            return
+        values, seen = self._wrenches.setdefault(t_ns, (np.zeros(6 * self._n_sensors), set()))
+        force, torque = msg.wrench.force, msg.wrench.torque
+        values[6 * sensor:6 * sensor + 6] = (force.x, force.y, force.z,
+                                             torque.x, torque.y, torque.z)
+        seen.add(sensor)
+        self._try_update()
+
     def _try_update(self) -> None:
         if self._pending is None or self._pending[0] not in self._references:
             return
         tasks = self._task_references
         if tasks is not None and self._pending[0] not in tasks:
+            return
+        wrenches = self._wrenches
+        if wrenches is not None and len(wrenches.get(self._pending[0], ((), ()))[1]) < \
+                self._n_sensors:
             return
         t_ns, position, velocity, current = self._pending
         self._pending = None
@@ -174,6 +205,8 @@ class ControllerNode(Node):
         self._measurement.position = position
         self._measurement.velocity = velocity
         self._measurement.current = current
+        if wrenches is not None:
+            self._measurement.wrench = wrenches.pop(t_ns)[0]
         try:
             u = self.slot.update(t_ns * 1e-9, self._measurement, reference)
         except PkmError as error:

@@ -13,7 +13,7 @@ import json
 import time
 from typing import Any
 
-from geometry_msgs.msg import PoseStamped, TwistStamped
+from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.task import Future
@@ -22,9 +22,10 @@ from sensor_msgs.msg import JointState
 
 from pkm_interfaces_py import cdr, convert, qos, topics
 from pkm_interfaces_py.channels import CONTRACT_VERSION
+from pkm_interfaces_py.task_pose import pose_holds
 from pkm_ros.core.command_pipeline import CommandAssembler, CommandPipeline
 from pkm_ros.core.errors import PkmError
-from pkm_ros.core.plant.assembly import build_plant
+from pkm_ros.core.plant.assembly import build_plant, force_sensor_frames
 from pkm_ros.core.robots import load_robot
 from pkm_ros.core.trajectories import build_trajectory
 from pkm_ros.nodes.common import (
@@ -99,6 +100,16 @@ class PlantNode(Node):
              LoopPublisher(self, JointState, channel.topic, qos.LOOP, recording),
              cdr.JointStateCdr(entries, 0, 0, len(entries)))
             for channel, entries in truth_channels(self.plant)]
+        task_names = self.robot.task_names
+        self._task_channel = None if pose_holds(task_names) else (
+            LoopPublisher(self, JointState, topics.TRUTH_TASK, qos.LOOP, recording),
+            cdr.JointStateCdr(task_names, len(task_names)))
+        # measured force/torque sensor wrenches, published before the encoder state they go with
+        self._wrench_channels = [
+            (slice(6 * i, 6 * i + 6),
+             LoopPublisher(self, WrenchStamped, topics.force_sensor_topic(name), qos.LOOP,
+                           recording), cdr.WrenchStampedCdr(frame))
+            for i, (name, frame) in enumerate(force_sensor_frames(self.robot))]
         self.diagnostics = Diagnostics(self, recording)
         self.create_subscription(JointState, topics.command_topic(self.plant.command_kind),
                                  self.on_command, qos.COMMAND_READER)
@@ -181,6 +192,8 @@ class PlantNode(Node):
         """Publish encoder state, truth and (decimated) /clock stamped t_k."""
         t_ns = self.k * self.period_ns
         measurement = self.plant.measure()
+        for part, publisher, writer in self._wrench_channels:
+            publisher.publish(writer.serialize(t_ns, measurement.wrench[part]))
         self._state_data = self._state_cdr.serialize(t_ns, measurement.position,
                                                  measurement.velocity, measurement.current)
         self.state_pub.publish(self._state_data)
@@ -191,6 +204,9 @@ class PlantNode(Node):
         self.twist_pub.publish(self._twist_cdr.serialize(t_ns, truth.task_velocity))
         for field, publisher, writer in self._truth_channels:
             publisher.publish(writer.serialize(t_ns, effort=getattr(truth, field)))
+        if self._task_channel is not None:
+            publisher, writer = self._task_channel
+            publisher.publish(writer.serialize(t_ns, position=truth.task_position))
         for event in self.plant.pop_events():
             self.diagnostics.report(WARN, f"t = {t_ns * 1e-9:.6f} s: {event}", None, t_ns)
         if self.k % self.clock_every == 0 or self.k >= self.n_steps:
@@ -220,7 +236,10 @@ class PlantNode(Node):
         for publisher in (self.state_pub.publisher, self.actuators_pub.publisher,
                           self.pose_pub.publisher, self.twist_pub.publisher,
                           self.clock_pub.publisher, self.diagnostics.publisher,
-                          *(channel[1].publisher for channel in self._truth_channels)):
+                          *(channel[1].publisher for channel in self._truth_channels),
+                          *(channel[1].publisher for channel in self._wrench_channels),
+                          *(() if self._task_channel is None else
+                            (self._task_channel[0].publisher,))):
             publisher.wait_for_all_acked(Duration(seconds=5.0))
 
 

@@ -31,11 +31,12 @@ from rclpy.node import Node
 from rclpy.task import Future
 
 from pkm_interfaces_py import channels, qos, topics
+from pkm_interfaces_py.task_pose import pose_holds
 from pkm_ros.bags import open_bag
 from pkm_ros.bags.contents import experiment_custom_data
 from pkm_ros.bags.metadata import DEFAULT_CHUNK_SIZE
 from pkm_ros.core.errors import ConfigError
-from pkm_ros.core.plant.assembly import build_plant
+from pkm_ros.core.plant.assembly import build_plant, force_sensor_frames
 from pkm_ros.core.robots import load_robot
 from pkm_ros.nodes.common import declare_experiment, finish_with_plant, spin_node, truth_channels
 
@@ -87,9 +88,12 @@ class RecorderNode(Node):
                                experiment_custom_data(experiment, robot.name), int(chunk_size))
         self.closed = False
         self._sinks: dict[str, Callable[[bytes], None]] = {}
-        present = tuple(c.topic for c, _ in truth_channels(build_plant(robot)))
+        present = tuple(c.topic for c, _ in truth_channels(build_plant(robot))) + (
+            () if pose_holds(robot.task_names) else (topics.TRUTH_TASK,))
         self._types: dict[str, str] = {}
-        for topic, msgtype in channels.recorded_topics(robot.command_kind, present).items():
+        sensors = tuple(name for name, _ in force_sensor_frames(robot))
+        for topic, msgtype in channels.recorded_topics(robot.command_kind, present,
+                                                       sensors).items():
             profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP
             topic_id = self.writer.add_topic(topic, msgtype, [qos.offered_qos_for_bag(profile)])
             self._sinks[topic] = self.writer.stamped_writer(topic_id)

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import WrenchStamped
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.task import Future
@@ -40,6 +41,7 @@ from pkm_ros.bags.contents import NS, ROBOT, bag_experiment, iter_raw
 from pkm_ros.bags.reader import custom_data
 from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import Experiment, load_experiment
+from pkm_ros.core.plant.assembly import force_sensor_frames
 from pkm_ros.core.robots import load_robot
 from pkm_ros.nodes.common import close_nodes, ros_context
 
@@ -139,7 +141,8 @@ class RegressNode(Node):
 
     def __init__(self, stream: Iterator[tuple[str, int, bytes]], command_kind: str,
                  final_stamp_ns: int, actuator_names: tuple[str, ...], timeout_s: float,
-                 controllers: int = 1, **kwargs: Any) -> None:
+                 controllers: int = 1, force_sensor_topics: tuple[str, ...] = (),
+                 **kwargs: Any) -> None:
         super().__init__("pkm_regress", **kwargs)
         self._stream = stream
         self._command_topic = topics.command_topic(command_kind)
@@ -174,6 +177,8 @@ class RegressNode(Node):
             topics.REFERENCE_TASK: self.create_publisher(
                 JointTrajectory, topics.REFERENCE_TASK, qos.LOOP).publish,
             topics.CLOCK: self.create_publisher(Clock, topics.CLOCK, qos.LOOP).publish,
+            **{topic: self.create_publisher(WrenchStamped, topic, qos.LOOP).publish
+               for topic in force_sensor_topics},
         }
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS,
                                                      qos.DIAGNOSTICS)
@@ -400,8 +405,9 @@ def _run(bag: Path, experiment: Experiment, robot: Any, timeout_s: float,
     from rclpy.experimental import EventsExecutor
     from rclpy.parameter import Parameter
 
+    sensors = tuple(topics.force_sensor_topic(name) for name, _ in force_sensor_frames(robot))
     wanted = {topics.ENCODER_STATE, topics.REFERENCE_JOINT, topics.REFERENCE_TASK,
-              topics.CLOCK, topics.command_topic(robot.command_kind),
+              topics.CLOCK, topics.command_topic(robot.command_kind), *sensors,
               *topics.LEGACY_COMMAND_TOPICS.get(robot.command_kind, ())}
     nodes: list[Node] = []
     with ros_context() as context:
@@ -409,7 +415,7 @@ def _run(bag: Path, experiment: Experiment, robot: Any, timeout_s: float,
             node = RegressNode(iter_raw(bag, wanted), robot.command_kind,
                                experiment.n_steps * experiment.period_ns, robot.actuator_names,
                                timeout_s, controllers=len(experiment.controller_specs()),
-                               context=context)
+                               force_sensor_topics=sensors, context=context)
             nodes.append(node)
             executor = EventsExecutor(context=context)
             executor.add_node(node)

@@ -15,7 +15,7 @@ from rosbags.typesys import Stores, get_typestore
 from pkm_interfaces_py import cdr, task_pose
 
 serialization = pytest.importorskip("rclpy.serialization")
-from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402
+from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
@@ -102,6 +102,26 @@ def test_pose_and_twist_match_both_serializers(task_names):
         assert data == _rosbags_bytes(twist, "geometry_msgs/msg/TwistStamped")
         decoded = serialization.deserialize_message(data, TwistStamped).twist.angular
         assert_allclose([decoded.x, decoded.y, decoded.z], ang, rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("frame_id", ["table", "a_longer_sensor_frame"])
+def test_wrench_matches_both_serializers(frame_id):
+    """A WrenchStamped written in place equals rosbags' bytes (whatever the frame name's
+    padding) and decodes in rclpy to its force, torque and frame."""
+    writer = cdr.WrenchStampedCdr(frame_id)
+    vector = T["geometry_msgs/msg/Vector3"]
+    for t_ns in STAMPS_NS:
+        wrench = RNG.normal(size=6)
+        expected = T["geometry_msgs/msg/WrenchStamped"](
+            header=_header(t_ns, frame_id), wrench=T["geometry_msgs/msg/Wrench"](
+                force=vector(*wrench[:3]), torque=vector(*wrench[3:])))
+        data = writer.serialize(t_ns, wrench)
+        assert data == _rosbags_bytes(expected, "geometry_msgs/msg/WrenchStamped")
+        msg = serialization.deserialize_message(data, WrenchStamped)
+        assert msg.header.frame_id == frame_id
+        assert_allclose([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z,
+                         msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z],
+                        wrench, rtol=0, atol=0)
 
 
 def test_clock_matches_both_serializers():

@@ -26,6 +26,8 @@ class Controller(ABC, Generic[ConfigT]):
         scheme: Name of the scheme (its module name).
         uses_task_reference: The law reads ``reference.task_*`` too (the node then waits for
             the task reference of each step as well as the joint one).
+        uses_wrench: The law reads ``measurement.wrench`` (the node then waits for each force
+            sensor's wrench of the step as well as the encoder state).
         drives_subsets: The law is meaningful on a subset of the actuators (built on a
             `RobotSubset`, e.g. joint-space PID); model-based laws on the whole robot are not.
         robot: The robot, whose paper model the law may use.
@@ -35,6 +37,7 @@ class Controller(ABC, Generic[ConfigT]):
 
     scheme: ClassVar[str]
     uses_task_reference: ClassVar[bool] = False
+    uses_wrench: ClassVar[bool] = False
     drives_subsets: ClassVar[bool] = False
 
     def __init__(self, robot: Robot, config: ConfigT, period_s: float) -> None:

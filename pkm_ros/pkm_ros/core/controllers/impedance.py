@@ -108,6 +108,7 @@ class ImpedanceController(InverseDynamicsController):
 
     scheme = "impedance"
     uses_task_reference = True
+    uses_wrench = True
 
     def __init__(self, robot: Robot, config: ImpedanceConfig, period_s: float) -> None:
         self._filter = np.zeros(2 * N_TASK)  # (Delta p, Delta p_dot) [m, rad, m/s, rad/s]

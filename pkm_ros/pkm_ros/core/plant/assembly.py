@@ -171,6 +171,18 @@ def _force_sensors(data: Any, where: str
     return sensors, configs
 
 
+def force_sensor_frames(robot: MechanismSource) -> list[tuple[str, str]]:
+    """(name, reading frame) of each force/torque sensor in the robot's ``plant`` YAML, in
+    the order of ``Measurement.wrench`` (without building the plant)."""
+    section = robot.plant_section.get("sensors")
+    if not isinstance(section, dict) or "force_torque" not in section:
+        return []
+    sensors, configs = _force_sensors(section["force_torque"],
+                                      f"{robot.name}.plant.sensors.force_torque")
+    return [(name, joint if config is None else config.frame)
+            for (name, joint), config in zip(sensors, configs)]
+
+
 def build_parts(mechanism: Mechanism, section: dict[str, Any], where: str) -> PlantParts:
     """The parts the ``plant`` section declares, validated against the mechanism."""
     n = len(mechanism.actuator_names)

@@ -238,6 +238,7 @@ class ClosedChainPlant(Plant):
         self._applied = np.zeros(n)
         self._actuator_q = np.zeros(n)
         self._actuator_v = np.zeros(n)
+        self._sampled = False
         self._measurement = Measurement(
             position=np.zeros(n),
             velocity=np.zeros(n) if parts.drive_velocity else None,
@@ -264,6 +265,7 @@ class ClosedChainPlant(Plant):
         """Rest at task pose ``X0``; raises WorkspaceError if the robot cannot take it, and
         ConfigError if a part's stiff mode is unstable at the substep."""
         self.mechanism.check_pose(X0)
+        self._sampled = False
         X0 = np.asarray(X0, dtype=float)
         q, v = self.mechanism.state_from_task(X0, np.zeros_like(X0))
         self.chain.set_state(q, v)
@@ -389,6 +391,7 @@ class ClosedChainPlant(Plant):
             RatingError: A rating was exceeded under the ``stop`` policy.
         """
         chain = self.chain
+        self._sampled = False
         n, h = chain.substeps(dt_s)
         self.actuators.latch(u)
         half = 0.5 * h
@@ -462,8 +465,15 @@ class ClosedChainPlant(Plant):
 
     def measure(self) -> Measurement:
         """What the sensors give now: encoder positions in actuator units, and the drives'
-        velocity and current and the force sensors where configured (arrays reused)."""
+        velocity and current and the force sensors where configured (arrays reused).
+
+        The sensors sample once per state: asking again before the next step or reset
+        returns the same reading (and draws no new noise), so how often a caller asks cannot
+        change a run."""
         parts, m = self.parts, self._measurement
+        if self._sampled:
+            return m
+        self._sampled = True
         on_motor = parts.transmission is not None and parts.encoder_on_motor
         np.subtract(self._motor_q if on_motor else self._joint_q, self._home,
                     out=self._actuator_q)

@@ -8,7 +8,7 @@ import copy
 import numpy as np
 import pinocchio as pin
 import pytest
-from numpy.testing import assert_allclose
+from numpy.testing import assert_allclose, assert_array_equal
 
 from pkm_ros.core.errors import ConfigError, RatingError
 from pkm_ros.core.mechanism import Mechanism
@@ -272,3 +272,14 @@ def test_the_tared_wrist_sensor_reads_no_load_out_of_contact() -> None:
     exact = plant.truth().sensor_wrench
     assert np.max(np.abs(reading[:3])) < 1.5   # 0.2 N rms noise, 0.05 N steps
     assert np.linalg.norm(exact[:3]) > 5.0      # a few kg of table and workpiece
+
+
+def test_the_sensors_sample_once_per_state() -> None:
+    """Asking for the measurement twice gives the same noisy reading, and the next step draws
+    new noise: how often a node asks cannot change a run."""
+    _, plant, start = h4_workpiece_plant()
+    plant.reset(start)
+    first = plant.measure().wrench.copy()
+    assert_array_equal(plant.measure().wrench, first)
+    plant.step(np.zeros(plant.n_actuators), 1e-3)
+    assert not np.array_equal(plant.measure().wrench, first)

@@ -3,7 +3,8 @@
 
 For every bag already in bags/ (or the experiments named: this is how a bag is added), the
 experiment runs through the
-composed node graph for its first ``--steps`` control steps at its full rate (no
+composed node graph for its first ``--steps`` control steps (by default as many as the
+committed bag has) at its full rate (no
 decimation: a regression replays every step), recorded with zstd MCAP chunks to
 bags/<experiment>/. Experiments whose graph run fails are skipped and listed (the
 stewart/veloce ones may be mid-change). Each fresh bag is then regressed against its own
@@ -12,7 +13,7 @@ script exits 1. bags/README.md is rewritten as the index of what is committed.
 
 Run it after an intentional change of a controller, plant or config, and commit the result:
 
-    python scripts/refresh_reference_bags.py            # every committed bag
+    python scripts/refresh_reference_bags.py            # every committed bag, same lengths
     python scripts/refresh_reference_bags.py planar_p2p_pid --steps 100   # add or refresh one
 
 Which experiments have a bag is decided by what is committed (bags/README.md lists them):
@@ -73,6 +74,17 @@ def refresh(name: str, steps: int, out: Path = BAGS) -> tuple[str, str]:
     return "ok", f"{describe(target)} (recorded in {time.perf_counter() - start:.1f} s)"
 
 
+def committed_steps(bag: Path) -> int | None:
+    """The control steps of the committed bag ``bag`` (None if there is none)."""
+    from pkm_ros.bags.contents import bag_experiment
+
+    if not (bag / "metadata.yaml").is_file():
+        return None
+    with tempfile.TemporaryDirectory(prefix="pkm-refbag-") as tmp:
+        experiment, _ = bag_experiment(bag, Path(tmp))
+    return experiment.n_steps
+
+
 def describe(bag: Path) -> str:
     """One line about a reference bag, from the bag itself."""
     from pkm_ros.bags.contents import bag_experiment, bag_topics
@@ -118,8 +130,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("experiments", nargs="*",
                         help="experiment names (default: those with a bag in --out)")
-    parser.add_argument("--steps", type=int, default=DEFAULT_STEPS,
-                        help=f"control steps per bag (default {DEFAULT_STEPS})")
+    parser.add_argument("--steps", type=int, default=None,
+                        help="control steps per bag (default: a committed bag keeps its own "
+                             f"count, a new one gets {DEFAULT_STEPS})")
     parser.add_argument("--out", type=Path, default=BAGS,
                         help="directory of the bags (default: the repository's bags/)")
     args = parser.parse_args(argv)
@@ -129,7 +142,8 @@ def main(argv: list[str] | None = None) -> int:
     names = args.experiments or [name for name in committed if name in known]
     rows = []
     for name in names:
-        status, detail = refresh(name, args.steps, args.out)
+        steps = args.steps or committed_steps(args.out / name) or DEFAULT_STEPS
+        status, detail = refresh(name, steps, args.out)
         rows.append((name, status, detail))
         print(f"{name:<32} {status:<8} {detail}", flush=True)
     if not args.experiments:

@@ -36,7 +36,7 @@ rosbag2_bagfile_information:
         - [0.0, 0.0, -0.7, 0.0]
         segment_duration_s: 0.5
       rate_hz: 10000.0
-      duration_s: 0.01
+      duration_s: 0.005
       command_delay_steps: 0
       timing: lockstep
       metrics: {kind: rmse}
@@ -47,15 +47,15 @@ rosbag2_bagfile_information:
         improvement_on_apd_pct: {rmse_t_cm: 48.32, rmse_r_deg: 68.6}
     pkm/robot: veloce
   duration:
-    nanoseconds: 10000000
+    nanoseconds: 5000000
   files:
   - duration:
-      nanoseconds: 10000000
-    message_count: 720
+      nanoseconds: 5000000
+    message_count: 365
     path: veloce_p2p_affpd_separated.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 720
+  message_count: 365
   relative_file_paths:
   - veloce_p2p_affpd_separated.mcap
   ros_distro: jazzy
@@ -63,7 +63,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 11
+  - message_count: 6
     topic_metadata:
       name: /clock
       offered_qos_profiles:
@@ -85,7 +85,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: rosgraph_msgs/msg/Clock
       type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-  - message_count: 101
+  - message_count: 51
     topic_metadata:
       name: /pkm/encoder_state
       offered_qos_profiles:
@@ -107,7 +107,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: sensor_msgs/msg/JointState
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-  - message_count: 100
+  - message_count: 50
     topic_metadata:
       name: /pkm/command/effort
       offered_qos_profiles:
@@ -173,7 +173,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: trajectory_msgs/msg/JointTrajectory
       type_description_hash: RIHS01_179b33eba59d676f6d967ac71fe35e7ca2f64b2f3928f4a018cec115e213796e
-  - message_count: 101
+  - message_count: 51
     topic_metadata:
       name: /pkm/truth/pose
       offered_qos_profiles:
@@ -195,7 +195,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-  - message_count: 101
+  - message_count: 51
     topic_metadata:
       name: /pkm/truth/twist
       offered_qos_profiles:
@@ -217,7 +217,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: geometry_msgs/msg/TwistStamped
       type_description_hash: RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64
-  - message_count: 101
+  - message_count: 51
     topic_metadata:
       name: /pkm/truth/actuators
       offered_qos_profiles:
@@ -239,7 +239,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: sensor_msgs/msg/JointState
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-  - message_count: 101
+  - message_count: 51
     topic_metadata:
       name: /pkm/truth/internal_forces
       offered_qos_profiles:
@@ -261,7 +261,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: sensor_msgs/msg/JointState
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-  - message_count: 100
+  - message_count: 50
     topic_metadata:
       name: /pkm/controller/state
       offered_qos_profiles:

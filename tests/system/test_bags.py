@@ -77,11 +77,11 @@ def test_run_records_every_loop_topic_in_each_storage(tmp_path: Path, ros_domain
 
 
 def test_reference_bags_cover_every_planar_scheme_and_stay_small() -> None:
-    """bags/ holds every planar scheme, each self-contained, < 1.5 MB in total (14 bags of
-    100 steps: the loop-closure forces and motor currents recorded since the one plant add
-    about 15 % per bag, ARROW's two-controller bag 127 KiB)."""
-    assert {"planar_p2p_computed_torque", "planar_p2p_pid",
-            "planar_open_loop_force"} <= set(REFERENCE_BAGS)
+    """bags/ holds every planar scheme and both H-4 tests, each self-contained, < 1.5 MB in
+    total (100 steps each, VELOCE's eight 50: the loop-closure forces and motor currents
+    recorded since the one plant add about 15 % per bag, ARROW's two-controller bag 127 KiB)."""
+    assert {"planar_p2p_computed_torque", "planar_p2p_pid", "planar_open_loop_force",
+            "h4_sphere_circle_id", "h4_ellipse_impedance"} <= set(REFERENCE_BAGS)
     total = sum(f.stat().st_size for name in REFERENCE_BAGS for f in (BAGS / name).iterdir())
     assert total < 1.5e6, total
     for name in REFERENCE_BAGS:
@@ -102,7 +102,7 @@ def test_pkm_regress_on_each_reference_bag_is_identical(name: str, ros_domain: i
               embedded["controller"])["scheme"]
     commands = sum(t["message_count"] for t in info["topics_with_message_count"]
                    if t["topic_metadata"]["name"].startswith("/pkm/command/"))
-    assert commands >= 100
+    assert commands >= 50  # VELOCE: 50 steps; the others 100
     status = main(["regress", str(bag), "--controller", scheme])
     output = capfd.readouterr()
     assert status == 0, output.err

@@ -54,6 +54,15 @@ def reaches_s(t_s: np.ndarray, until_s: float) -> bool:
     return float(t_s[-1]) >= until_s - _half_period_s(t_s) - 1e-12
 
 
+def no_window_sample(t_s: np.ndarray, start_s: float, end_s: float) -> str | None:
+    """Why a record with stamps ``t_s`` supports no metric of [start_s, end_s], or None if
+    it holds a sample of it."""
+    if np.any((t_s >= start_s - 1e-12) & (t_s <= end_s + 1e-12)):
+        return None
+    return (f"needs samples in t = {start_s:.4g}-{end_s:.4g} s; the record covers "
+            f"{t_s[0]:.4g}-{t_s[-1]:.4g} s")
+
+
 def _half_period_s(t_s: np.ndarray) -> float:
     return 0.5 * float(np.median(np.diff(t_s))) if t_s.size > 1 else 0.0
 

@@ -22,11 +22,13 @@ import numpy as np
 
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.metric_sets.sphere_circle import (
+    TRACKING_KEYS,
     WORKPIECE_AXES,
     tracking_metrics,
     window_s,
     workpiece_positions,
 )
+from pkm_ros.core.metrics import no_window_sample, reaches_s
 from pkm_ros.core.plots import save_figure
 from pkm_ros.core.record import RunRecord
 
@@ -103,16 +105,48 @@ def _steady_window(experiment: Any, trajectory: Any) -> tuple[float, float] | No
     return hold[0] + settle, hold[1]
 
 
+CONTACT_KEYS = ("max_deviation_w_mm", "max_force_w_n", "ratio_motion_n_per_mm",
+                "peak_contact_force_n", "time_in_contact_s")
+STEADY_KEYS = ("steady_deviation_mm", "steady_force_n", "steady_ratio_n_per_mm")
+
+
 def compute(experiment: Any, trajectory: Any, record: RunRecord) -> dict[str, Any]:
     """Contact metrics plus the Test 1 set over the trajectory window."""
+    return _metrics(experiment, trajectory, record, _steady_window(experiment, trajectory))
+
+
+def needed_window_s(experiment: Any, trajectory: Any) -> tuple[float, float]:
+    """The trajectory window (``metrics.start_s`` / ``metrics.end_s`` where given)."""
+    return window_s(experiment, trajectory)
+
+
+def compute_window(experiment: Any, trajectory: Any,
+                   record: RunRecord) -> tuple[dict[str, Any], dict[str, str]]:
+    """The metrics over the part of the window ``record`` covers; the steady ratio only if
+    it reaches the end of the contact hold; the reason for each one missing."""
+    start, end = window_s(experiment, trajectory)
+    reason = no_window_sample(record.t_s, start, end)
+    if reason is not None:
+        return {"n_samples": 0}, dict.fromkeys((*TRACKING_KEYS, *CONTACT_KEYS, *STEADY_KEYS),
+                                               reason)
+    steady = _steady_window(experiment, trajectory)
+    if steady is not None and not reaches_s(record.t_s, steady[1]):
+        missing = (f"needs the contact hold t = {steady[0]:.4g}-{steady[1]:.4g} s; the record "
+                   f"ends at {record.t_s[-1]:.4g} s")
+        return _metrics(experiment, trajectory, record, None), dict.fromkeys(STEADY_KEYS,
+                                                                             missing)
+    return _metrics(experiment, trajectory, record, steady), {}
+
+
+def _metrics(experiment: Any, trajectory: Any, record: RunRecord,
+             steady_s: tuple[float, float] | None) -> dict[str, Any]:
     pivot = np.asarray(trajectory.robot.params.table_pivot_m, dtype=float)
     start, end = window_s(experiment, trajectory)
     settings = experiment.metrics
     channel = str(settings.get("contact_wrench", "contact0"))
     threshold = float(settings.get("contact_threshold_n", 0.5))
     metrics = tracking_metrics(record, pivot, start, end)
-    metrics.update(contact_metrics(record, pivot, channel, threshold, start, end,
-                                   _steady_window(experiment, trajectory)))
+    metrics.update(contact_metrics(record, pivot, channel, threshold, start, end, steady_s))
     stiffness = experiment.gains.get("stiffness") if experiment.scheme == "impedance" else None
     if stiffness is not None:
         metrics["p_k_n_per_mm"] = dict(zip(WORLD_AXES, (float(v) for v in stiffness[:3])))

@@ -34,7 +34,7 @@ import numpy as np
 
 from pkm_ros.core.config import physical_per_joint
 from pkm_ros.core.errors import ConfigError
-from pkm_ros.core.metrics import max_finite
+from pkm_ros.core.metrics import max_finite, no_window_sample
 from pkm_ros.core.plots import save_figure
 from pkm_ros.core.record import RunRecord
 from pkm_ros.core.robots import load_robot
@@ -73,11 +73,9 @@ def compute_window(experiment: Any, trajectory: Any,
     """The metrics over the part of the window the record covers (all statistics over its
     samples), or the reason each is missing when it holds none."""
     start, end = needed_window_s(experiment, trajectory)
-    t = record.t_s
-    if np.any(_in_window(t, start, end)):
+    reason = no_window_sample(record.t_s, start, end)
+    if reason is None:
         return compute(experiment, trajectory, record), {}
-    reason = (f"needs samples in t = {start:.4g}-{end:.4g} s; the record covers "
-              f"{t[0]:.4g}-{t[-1]:.4g} s")
     return {"n_samples": 0}, dict.fromkeys(
         [key for key, _ in PAPER_KEYS] + ["peak_antagonistic_force_n"], reason)
 

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from pkm_ros.core.errors import ConfigError
-from pkm_ros.core.metrics import max_finite
+from pkm_ros.core.metrics import max_finite, no_window_sample
 from pkm_ros.core.plots import save_figure
 from pkm_ros.core.record import RunRecord
 
@@ -72,12 +72,10 @@ def rmse_window_metrics(record: RunRecord, start_s: float,
     Raises:
         ConfigError: The record has no translational axis.
     """
-    t = record.t_s
-    if np.any(_in_window(t, start_s, end_s)):
+    reason = no_window_sample(record.t_s, start_s, end_s)
+    if reason is None:
         return rmse_metrics(record, start_s, end_s), {}
     _, rotation = _axes(record.task_names)
-    reason = (f"needs samples in t = {start_s:.4g}-{end_s:.4g} s; the record covers "
-              f"{t[0]:.4g}-{t[-1]:.4g} s")
     missing = ["rmse_t_cm", "max_error_t_mm"]
     if rotation:
         missing += ["rmse_r_deg", "max_error_r_deg"]

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from pkm_ros.core.errors import ConfigError
-from pkm_ros.core.metrics import max_finite
+from pkm_ros.core.metrics import max_finite, no_window_sample
 from pkm_ros.core.plots import save_figure
 from pkm_ros.core.record import RunRecord
 
@@ -83,6 +83,26 @@ def compute(experiment: Any, trajectory: Any, record: RunRecord) -> dict[str, An
     """Test 1 metrics of the run over the trajectory window."""
     pivot = np.asarray(trajectory.robot.params.table_pivot_m, dtype=float)
     return tracking_metrics(record, pivot, *window_s(experiment, trajectory))
+
+
+TRACKING_KEYS = ("max_error_w_mm", "rms_error_w_mm", "max_error_orientation_deg",
+                 "max_error_table_deg", "peak_torque_n_m")
+
+
+def needed_window_s(experiment: Any, trajectory: Any) -> tuple[float, float]:
+    """The trajectory window (``metrics.start_s`` / ``metrics.end_s`` where given)."""
+    return window_s(experiment, trajectory)
+
+
+def compute_window(experiment: Any, trajectory: Any,
+                   record: RunRecord) -> tuple[dict[str, Any], dict[str, str]]:
+    """The Test 1 metrics over the part of the window ``record`` covers (maxima and RMS of
+    its samples), or why they are missing when it holds none."""
+    start, end = window_s(experiment, trajectory)
+    reason = no_window_sample(record.t_s, start, end)
+    if reason is not None:
+        return {"n_samples": 0}, dict.fromkeys(TRACKING_KEYS, reason)
+    return compute(experiment, trajectory, record), {}
 
 
 def compare_lines(names: list[str], metrics: dict[str, Any], experiments: list[Any]) -> list[str]:

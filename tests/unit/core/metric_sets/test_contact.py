@@ -121,3 +121,27 @@ def test_figures_are_written(tmp_path) -> None:
     sphere_circle.plot(experiment, trajectory, rec, tmp_path / "s.png")
     assert (tmp_path / "c.png").stat().st_size > 10_000
     assert (tmp_path / "s.png").stat().st_size > 10_000
+
+
+def test_a_record_ending_before_the_hold_gives_all_but_the_steady_ratio() -> None:
+    """A record that stops at 1.8 s (inside the ramp-and-hold, before the hold ends) gives
+    the deviation, force and Test 1 figures of what it covers and names the steady ratio as
+    unavailable; one with no sample of the window gives nothing, each metric with a reason."""
+    rec, experiment, trajectory = scenario()
+    keep = rec.t_s <= 1.8 + 1e-12
+    short = RunRecord(**{**rec.__dict__, **{name: getattr(rec, name)[keep] for name in (
+        "t_s", "encoder", "command", "reference_q", "reference_q_dot", "reference_X",
+        "truth_X", "truth_q", "truth_q_dot", "effort", "loop_gap_m", "environment_wrench")}})
+    values, unavailable = contact.compute_window(experiment, trajectory, short)
+    assert set(unavailable) == {"steady_deviation_mm", "steady_force_n",
+                                "steady_ratio_n_per_mm"}
+    assert "needs the contact hold t = 2-3 s; the record ends at 1.8 s" in \
+        unavailable["steady_force_n"]
+    assert_allclose(values["max_deviation_w_mm"]["xw"], 2.0, rtol=1e-9)
+    late = SimpleNamespace(**{**experiment.__dict__,
+                              "metrics": {**experiment.metrics, "start_s": 2.5}})
+    values, unavailable = contact.compute_window(late, trajectory, short)
+    assert values == {"n_samples": 0}
+    assert "max_error_w_mm" in unavailable and "peak_contact_force_n" in unavailable
+    values, unavailable = sphere_circle.compute_window(late, trajectory, short)
+    assert values == {"n_samples": 0} and "max_error_table_deg" in unavailable

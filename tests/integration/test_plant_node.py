@@ -151,3 +151,17 @@ def test_a_joint_claimed_by_two_controllers_is_refused(ros_domain: int) -> None:
     assert plant.outcome is not None and plant.outcome[0] == b"\x02", plant.outcome
     assert "actuator d1 is claimed by two controllers" in plant.outcome[1]
     assert plant.k == 0
+
+
+def test_a_plant_whose_run_ends_in_error_exits_with_status_3(ros_domain: int) -> None:
+    """``python -m pkm_ros.nodes.plant_node`` with no controller stops on its command timeout
+    and exits 3 (the run failed), not 0."""
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-m", "pkm_ros.nodes.plant_node", "--ros-args", "-p",
+         f"experiment:={EXPERIMENT}", "-p", "min_state_subscribers:=0", "-p",
+         "command_timeout_s:=0.3"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 3, out.stdout + out.stderr
+    assert "no command for t = 0.000000 s within 0.3 s" in out.stdout + out.stderr

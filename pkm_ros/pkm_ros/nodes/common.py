@@ -25,6 +25,9 @@ from pkm_ros.core.plant.base import Plant
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
 ERROR = DiagnosticStatus.ERROR
+# Exit status of a node whose run ended with the plant's ERROR (a safety stop, a missing
+# command, a controller error): distinct from 1 (a crash) and 2 (a config error).
+EXIT_RUN_FAILED = 3
 
 
 def declare_experiment(node: Node) -> Experiment:
@@ -146,7 +149,8 @@ def close_nodes(nodes: Iterable[Node]) -> None:
 def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create a node and spin it until it reports done or the process is interrupted.
 
-    Config errors become one line on stderr and exit code 2, no traceback.
+    Config errors become one line on stderr and exit code 2, no traceback; a run that ended
+    with the plant's ERROR exits with EXIT_RUN_FAILED.
     """
     from rclpy.experimental import EventsExecutor
 
@@ -164,6 +168,8 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int
             finish = getattr(node, "finish_before_exit", None)
             if finish is not None:
                 finish()
+            if done.done() and done.result() == ERROR:
+                return EXIT_RUN_FAILED
         else:
             executor.spin()
         return 0

@@ -20,7 +20,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.parameter import Parameter
 
 from pkm_ros.core.experiment import Experiment
-from pkm_ros.nodes.common import close_nodes, ros_context
+from pkm_ros.nodes.common import EXIT_RUN_FAILED, close_nodes, ros_context
 from pkm_ros.nodes.plant_node import OUTCOME_TAG
 
 _NODE_MODULES = {
@@ -158,8 +158,9 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
         if log_dir is not None:
             for name, text in logs.items():
                 (log_dir / f"{name}.log").write_bytes(text)
+        # EXIT_RUN_FAILED only says the run ended in error: the plant's outcome says why
         failed = {n: logs[n].decode(errors="replace").strip().splitlines()
-                  for n, p in processes.items() if p.returncode != 0}
+                  for n, p in processes.items() if p.returncode not in (0, EXIT_RUN_FAILED)}
         outcome = _plant_outcome(logs["plant"].decode(errors="replace"))
         if failed:
             reason = "; ".join(f"{n}: {lines[-1] if lines else 'exited with an error'}"

@@ -37,9 +37,6 @@ def _run(args: argparse.Namespace) -> int:
     from pkm_ros.tools.report import print_metrics
     from pkm_ros.tools.run import execute
 
-    if args.layout == "core" and args.bag:
-        raise ConfigError("--bag: the core layout records no bag (use --layout composed or "
-                          "processes to write one)")
     experiment = load_experiment(args.experiment)
     with contextlib.ExitStack() as stack:
         if args.gcode:

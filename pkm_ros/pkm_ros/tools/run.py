@@ -9,7 +9,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from pkm_ros.core.errors import PkmError
+from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import Experiment
 from pkm_ros.core.record import RunRecord
 from pkm_ros.core.simulate import RunObjects, build_run, simulate
@@ -56,7 +56,15 @@ def default_bag(experiment: Experiment) -> Path:
 
 def execute(experiment: Experiment, layout: str = "composed", bag: Path | None = None,
             storage: str = "mcap", compression: str = "none") -> Execution:
-    """Validate, run and record ``experiment``; the ROS layouts always write a bag."""
+    """Validate, run and record ``experiment``; the ROS layouts always write a bag.
+
+    Raises:
+        PkmError: An invalid experiment, an unknown layout, a bag asked of the core layout
+            (which records none) or a bag directory that exists, before anything is written.
+    """
+    if layout == "core" and bag is not None:
+        raise ConfigError("--bag: the core layout records no bag (use --layout composed or "
+                          "processes to write one)")
     run = build_run(experiment)
     progress = Progress(experiment.name, experiment.n_steps, experiment.period_s)
     if layout == "core":

@@ -58,3 +58,17 @@ def offered_qos_for_bag(profile: QoSProfile):
         liveliness_lease_duration=never,
         avoid_ros_namespace_conventions=False,
     )
+
+
+def reader_compatible_with(offered: list[QoSProfile], depth: int = LOOP_DEPTH) -> QoSProfile:
+    """A reader QoS that matches every one of ``offered`` (publishers' profiles), as rosbag2
+    adapts its subscriptions: RELIABLE only when every publisher is, TRANSIENT_LOCAL only
+    when every publisher is (then a late reader still gets their history)."""
+    reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
+    transient = all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if transient else DurabilityPolicy.VOLATILE,
+    )

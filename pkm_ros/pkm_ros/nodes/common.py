@@ -59,6 +59,10 @@ class Recording(Protocol):
         """The function that writes one serialized message of ``topic`` to the bag."""
         ...
 
+    def ready(self) -> bool:
+        """Every declared publisher is recorded: the plant may start."""
+        ...
+
 
 class LoopPublisher:
     """Publisher of one loop topic that publishes serialized messages (see pkm_interfaces_py.cdr)
@@ -156,6 +160,7 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int
 
     rclpy.init(args=args)
     node = None
+    executor = None
     try:
         node = factory()
         executor = EventsExecutor()
@@ -179,6 +184,13 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
     finally:
+        # Tear down in dependency order, each step while the next still exists: the executor
+        # (it holds the node's callbacks), then the node, then the context.
+        if executor is not None:
+            if node is not None:
+                executor.remove_node(node)
+            executor.shutdown()
+            del executor
         if node is not None:
             close_nodes([node])
         rclpy.try_shutdown()

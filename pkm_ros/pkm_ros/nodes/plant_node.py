@@ -111,6 +111,7 @@ class PlantNode(Node):
                            recording), cdr.WrenchStampedCdr(frame))
             for i, (name, frame) in enumerate(force_sensor_frames(self.robot))]
         self.diagnostics = Diagnostics(self, recording)
+        self._recording = recording
         self.create_subscription(JointState, topics.command_topic(self.plant.command_kind),
                                  self.on_command, qos.COMMAND_READER)
         self._watchdog = self.create_timer(0.01, self.on_watchdog)
@@ -125,7 +126,8 @@ class PlantNode(Node):
             if self.state_pub.publisher.get_subscription_count() >= \
                     self.min_state_subscribers and \
                     self.diagnostics.publisher.get_subscription_count() >= \
-                    self.min_diagnostics_subscribers:
+                    self.min_diagnostics_subscribers and \
+                    (self._recording is None or self._recording.ready()):
                 self.started = True
                 self._wall_start = time.perf_counter()
                 self.diagnostics.report(OK, "started", {

@@ -22,12 +22,15 @@ recorder waits until the topics have been quiet for ``quiet_s`` and closes the b
 from __future__ import annotations
 
 import importlib
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy
 from rclpy.task import Future
 
 from pkm_interfaces_py import channels, qos, topics
@@ -40,7 +43,34 @@ from pkm_ros.core.plant.assembly import build_plant, force_sensor_frames
 from pkm_ros.core.robots import load_robot
 from pkm_ros.nodes.common import declare_experiment, finish_with_plant, spin_node, truth_channels
 
-__all__ = ["RecorderNode", "main", "message_class"]
+__all__ = ["COMMAND_PUBLISHERS", "RECORDING_ERRORS", "RecorderNode", "main", "message_class"]
+
+COMMAND_PUBLISHERS = "pkm/command_publishers"
+RECORDING_ERRORS = "pkm/recording_errors"
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+# Exit status of a recorder whose bag misses messages (an incompatible publisher).
+EXIT_RECORDING_FAILED = 4
+
+
+def _deduplicated(write: Callable[[bytes], None]) -> Callable[[bytes], None]:
+    """``write`` for a stamped topic, skipping a message identical to one already written at
+    the same stamp: a state the plant re-published (and the answers to it) is recorded once,
+    so a bag does not depend on wall-clock timing."""
+    seen: set[bytes] = set()
+    current = [b""]
+
+    def write_new(data: bytes) -> None:
+        stamp = data[4:12]  # after the CDR encapsulation: the header's (or Clock's) stamp
+        if stamp != current[0]:
+            current[0] = stamp
+            seen.clear()
+        elif data in seen:
+            return
+        seen.add(data)
+        write(data)
+
+    return write_new
+
 
 
 def message_class(msgtype: str) -> type:
@@ -87,7 +117,18 @@ class RecorderNode(Node):
         self.writer = open_bag(self.path, storage, compression,
                                experiment_custom_data(experiment, robot.name), int(chunk_size))
         self.closed = False
-        self._sinks: dict[str, Callable[[bytes], None]] = {}
+        self.in_process = in_process
+        # Declared participants: the recorder starts recording the encoder state (and so lets
+        # the plant start) only once this many command publishers have matched it.
+        self.command_publishers = int(self.declare_parameter("command_publishers", 1).value)
+        if self.command_publishers < 0:
+            raise ConfigError("recorder: parameter 'command_publishers' must be >= 0, "
+                              f"got {self.command_publishers}")
+        self.errors: list[str] = []
+        self._writers: dict[str, Callable[[bytes], None]] = {}
+        self._local_publishers: dict[str, int] = {}
+        self._over_dds: set[str] = set()
+        self._bag_subscriptions: dict[str, Any] = {}
         present = tuple(c.topic for c, _ in truth_channels(build_plant(robot))) + (
             () if pose_holds(robot.task_names) else (topics.TRUTH_TASK,))
         self._types: dict[str, str] = {}
@@ -96,16 +137,13 @@ class RecorderNode(Node):
                                                        sensors).items():
             profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP
             topic_id = self.writer.add_topic(topic, msgtype, [qos.offered_qos_for_bag(profile)])
-            self._sinks[topic] = self.writer.stamped_writer(topic_id)
+            write = self.writer.stamped_writer(topic_id)
+            self._writers[topic] = write if topic == topics.DIAGNOSTICS else _deduplicated(write)
             self._types[topic] = msgtype
-            if not in_process and topic != topics.ENCODER_STATE:
-                self._subscribe(topic)
-        # The plant starts once the encoder state has its readers. Subscribing to it only
-        # after the controller's and the trajectory's publishers have matched keeps the run
-        # from starting (and ending) before this recorder can receive their messages.
-        self._gate = (topics.command_topic(robot.command_kind), topics.REFERENCE_JOINT) \
+        self.command_topic = topics.command_topic(robot.command_kind)
+        self._gate = ((self.command_topic, self.command_publishers),
+                      (topics.REFERENCE_JOINT, 1), (topics.DIAGNOSTICS, 1)) \
             if wait_for_peers else ()
-        self._gate_timer = None if in_process else self.create_timer(0.01, self.on_gate)
         self.run_ended = Future()
         finish_with_plant(self, self.run_ended)
         self.done = Future()
@@ -114,28 +152,76 @@ class RecorderNode(Node):
         self._last_change = now
         self._flushed_count = 0
         self._last_flush = now
+        self._command_nodes: set[str] = set()
+        self.create_timer(0.01, self.on_discovery)
         self.create_timer(0.05, self.on_timer)
 
-    def _subscribe(self, topic: str) -> None:
-        profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP
-        self.create_subscription(message_class(self._types[topic]), topic, self._sinks[topic],
-                                 profile, raw=True)
+    # -- subscriptions --------------------------------------------------------------------------
+    def on_discovery(self) -> None:
+        """Subscribe over DDS to each recorded topic that has a publisher outside this process,
+        with a QoS compatible with every publisher present; subscribe to the encoder state
+        (what lets the plant start) once the declared publishers have matched."""
+        if self.closed:
+            return
+        for topic in self._types:
+            if topic in self._bag_subscriptions or (topic == topics.ENCODER_STATE and
+                                                not self.in_process and not self.ready()):
+                continue
+            infos = self.get_publishers_info_by_topic(topic)
+            if len(infos) > self._local_publishers.get(topic, 0):
+                self._subscribe(topic, [info.qos_profile for info in infos])
+        for info in self.get_publishers_info_by_topic(self.command_topic):
+            if info.node_name != UNKNOWN_NODE:  # DDS knows the endpoint before its node name
+                self._command_nodes.add(info.node_name)
 
-    def on_gate(self) -> None:
-        """Subscribe to the encoder state once every gate topic has a matched publisher."""
-        if all(self.count_publishers(t) >= 1 for t in self._gate):
-            self._subscribe(topics.ENCODER_STATE)
-            if self._gate_timer is not None:
-                self._gate_timer.cancel()
-                self.destroy_timer(self._gate_timer)
-                self._gate_timer = None
+    def _subscribe(self, topic: str, offered: list[Any]) -> None:
+        # the DDS subscription also receives this process's publishers: stop their hand-over
+        self._over_dds.add(topic)
+        profile = qos.reader_compatible_with(
+            offered, depth=qos.DIAGNOSTICS.depth if topic == topics.DIAGNOSTICS else
+            qos.LOOP_DEPTH)
+        if topic in (self.command_topic, topics.DIAGNOSTICS):
+            # Users' nodes publish these with default QoS (volatile); ours publish commands
+            # only after the gate, and the gate waits for this subscription to match the plant.
+            profile.durability = DurabilityPolicy.VOLATILE
+        callbacks = SubscriptionEventCallbacks(
+            incompatible_qos=lambda info, t=topic: self._fail(
+                f"{t}: a publisher offers a QoS the recorder's subscription cannot match "
+                f"(policy {info.last_policy_kind.name}); its messages are not recorded"))
+        self._bag_subscriptions[topic] = self.create_subscription(
+            message_class(self._types[topic]), topic, self._writers[topic], profile, raw=True,
+            event_callbacks=callbacks)
+
+    def _fail(self, error: str) -> None:
+        if error not in self.errors:
+            self.errors.append(error)
+
+    def ready(self) -> bool:
+        """Every declared loop publisher (the gate: commands, references) is recorded."""
+        for topic, needed in self._gate:
+            subscription = self._bag_subscriptions.get(topic)
+            matched = subscription.get_publisher_count() if subscription is not None else \
+                self._local_publishers.get(topic, 0)
+            if matched < needed:
+                return False
+        return True
 
     def sink(self, topic: str) -> Callable[[bytes], None]:
-        """The bag writer of one loop topic (see `pkm_ros.nodes.common.Recording`)."""
+        """The bag writer of one loop topic for a publisher in this process (see
+        `pkm_ros.nodes.common.Recording`); it writes nothing once the topic is recorded over
+        DDS (a publisher outside the process appeared)."""
         try:
-            return self._sinks[topic]
+            write = self._writers[topic]
         except KeyError:
             raise ConfigError(f"recorder: {topic} is not a loop topic of this robot") from None
+        self._local_publishers[topic] = self._local_publishers.get(topic, 0) + 1
+        over_dds = self._over_dds
+
+        def write_local(data: bytes) -> None:
+            if topic not in over_dds:
+                write(data)
+
+        return write_local
 
     @property
     def messages(self) -> int:
@@ -160,17 +246,33 @@ class RecorderNode(Node):
             self.close()
 
     def close(self) -> None:
-        """Close the bag (idempotent); the summary and metadata.yaml are written here."""
+        """Close the bag (idempotent); the summary and metadata.yaml are written here, with
+        the nodes that published commands (``pkm/command_publishers``) and the recording's
+        errors (``pkm/recording_errors``), if any."""
         if not self.closed:
             self.closed = True
+            self.writer.custom_data[COMMAND_PUBLISHERS] = ",".join(sorted(self._command_nodes))
+            if self.errors:
+                self.writer.custom_data[RECORDING_ERRORS] = "; ".join(self.errors)
             self.writer.close()
         if not self.done.done():
             self.done.set_result(True)
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point of ``ros2 run pkm_ros recorder``."""
-    return spin_node(RecorderNode, args)
+    """Entry point of ``ros2 run pkm_ros recorder``; exits with EXIT_RECORDING_FAILED (and
+    the reasons on stderr) when the bag misses messages."""
+    recorders: list[RecorderNode] = []
+
+    def create() -> RecorderNode:
+        recorders.append(RecorderNode())
+        return recorders[0]
+
+    status = spin_node(create, args)
+    if status == 0 and recorders and recorders[0].errors:
+        print("recorder: error: " + "; ".join(recorders[0].errors), file=sys.stderr)
+        return EXIT_RECORDING_FAILED
+    return status
 
 
 if __name__ == "__main__":

@@ -51,6 +51,23 @@ class TrajectoryNode(Node):
                                       qos.LOOP, recording)
         self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP)
         finish_with_plant(self, self.done)
+        # Declared readers of the joint reference (controllers, a recorder): the first chunks
+        # wait for them, so a VOLATILE reader (a user's node with default QoS) misses nothing.
+        self.min_reference_subscribers = int(self.declare_parameter(
+            "min_reference_subscribers", 0).value)
+        if self.min_reference_subscribers < 0:
+            raise ConfigError("trajectory: parameter 'min_reference_subscribers' must be >= 0, "
+                              f"got {self.min_reference_subscribers}")
+        self._start_timer = self.create_timer(0.005, self.on_start)
+        self.on_start()
+
+    def on_start(self) -> None:
+        """Publish the first chunks once the declared reference readers have matched."""
+        if self._start_timer is None or \
+                self.joint_pub.publisher.get_subscription_count() < self.min_reference_subscribers:
+            return
+        self.destroy_timer(self._start_timer)
+        self._start_timer = None
         self.publish_until(self.lookahead_chunks * self.chunk_steps)
 
     def publish_until(self, step: int) -> None:
@@ -75,6 +92,8 @@ class TrajectoryNode(Node):
 
     def on_clock(self, msg: Clock) -> None:
         """Keep ``lookahead_chunks`` chunks ahead of sim time."""
+        if self._start_timer is not None:
+            return  # the declared readers have not all matched yet: on_start publishes first
         step = convert.stamp_ns(msg.clock) // self.period_ns
         self.publish_until(step + self.lookahead_chunks * self.chunk_steps)
 

@@ -7,11 +7,14 @@ holds a DomainLease so the run's domain is private.
 
 from __future__ import annotations
 
+import contextlib
 import json
+import signal
 import subprocess
 import sys
+import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -49,33 +52,43 @@ class GraphResult:
 
 
 def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mcap",
-                    compression: str = "none",
-                    recorder_subscribes: bool = True) -> dict[str, dict[str, Any]]:
+                    compression: str = "none", recorder_subscribes: bool = True,
+                    external_controllers: tuple[str, ...] = ()) -> dict[str, dict[str, Any]]:
     """ROS parameters of each node of the graph by node name: plant, trajectory, one per
-    controller (its spec's name), recorder (identical in both layouts, except that an
-    in-process recorder does not subscribe to the encoder state)."""
+    controller (its spec's name) unless ``external_controllers`` names the user's controller
+    nodes that drive the run instead, recorder (identical in both layouts, except that an
+    in-process recorder does not subscribe to the encoder state).
+
+    Every declared participant is waited for before step 0: the plant waits for each
+    controller's (and the recorder's) state subscription and for the diagnostics readers of
+    our own nodes (an external controller need not read /diagnostics); the recorder waits for
+    every controller's command publisher."""
     assert experiment.source is not None
     common = {"experiment": str(experiment.source.resolve()), "rate_hz": experiment.rate_hz,
               "duration_s": experiment.duration_s}
-    specs = experiment.controller_specs()
+    specs = () if external_controllers else experiment.controller_specs()
+    n_controllers = len(external_controllers) or len(specs)
     recorder = 1 if bag else 0
     params: dict[str, dict[str, Any]] = {
         "plant": {**common,
-                  "min_state_subscribers": len(specs) + (recorder if recorder_subscribes else 0),
+                  "min_state_subscribers": n_controllers + (
+                      recorder if recorder_subscribes else 0),
                   "min_diagnostics_subscribers": len(specs) + 1 + recorder},
-        "trajectory": dict(common),
+        "trajectory": {**common, "min_reference_subscribers": n_controllers + (
+            recorder if recorder_subscribes else 0)},
         **{spec.name: {**common, "controller_name": spec.name, "scheme": spec.scheme}
            for spec in specs},
     }
     if bag is not None:
         params["recorder"] = {**common, "bag_path": str(bag), "storage": storage,
-                              "compression": compression}
+                              "compression": compression, "command_publishers": n_controllers}
     return params
 
 
 def run_composed(experiment: Experiment, bag: Path | None = None, storage: str = "mcap",
                  compression: str = "none", timeout_s: float = 600.0,
-                 progress: Callable[[int], None] | None = None) -> GraphResult:
+                 progress: Callable[[int], None] | None = None,
+                 external_controllers: tuple[str, ...] = ()) -> GraphResult:
     """All nodes in this process on one EventsExecutor; the recorder, if any, is handed every
     loop message by its publisher (no DDS subscription, see RecorderNode ``in_process``)."""
     from rclpy.experimental import EventsExecutor
@@ -85,7 +98,8 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
     from pkm_ros.nodes.recorder_node import RecorderNode
     from pkm_ros.nodes.trajectory_node import TrajectoryNode
 
-    params = node_parameters(experiment, bag, storage, compression, recorder_subscribes=False)
+    params = node_parameters(experiment, bag, storage, compression, recorder_subscribes=False,
+                             external_controllers=external_controllers)
 
     def overrides(name: str) -> list[Parameter]:
         return [Parameter(k, value=v) for k, v in params[name].items()]
@@ -98,7 +112,7 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
                 if bag is not None else None
             controllers = [ControllerNode(spec.scheme, recorder, name=spec.name, context=context,
                                           parameter_overrides=overrides(spec.name))
-                           for spec in experiment.controller_specs()]
+                           for spec in experiment.controller_specs() if spec.name in params]
             trajectory = TrajectoryNode(recorder, context=context,
                                         parameter_overrides=overrides("trajectory"))
             plant = PlantNode(recorder, context=context, parameter_overrides=overrides("plant"))
@@ -117,20 +131,36 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
                 return GraphResult(False, f"timed out after {timeout_s:g} s", timeout_s,
                                    plant.k)
             level, message, wall = plant.outcome
+            if recorder is not None and recorder.errors:
+                return GraphResult(False, "recorder: " + "; ".join(recorder.errors), wall,
+                                   plant.k)
             return GraphResult(level == DiagnosticStatus.OK, message, wall, plant.k)
         finally:
             close_nodes(nodes)
 
 
 def run_processes(experiment: Experiment, bag: Path | None = None, storage: str = "mcap",
-                  compression: str = "none", timeout_s: float = 600.0) -> GraphResult:
+                  compression: str = "none", timeout_s: float = 600.0,
+                  on_started: Callable[[dict[str, subprocess.Popen[bytes]]], None] | None = None,
+                  external_controllers: tuple[str, ...] = ()) -> GraphResult:
     """One OS process per node (``python -m pkm_ros.nodes.<node>``), as containers run them.
 
-    The plant prints its outcome on stdout at exit; node output goes to ``<bag>/../*.log``.
+    A supervisor: every node is polled while the run lasts, and the first one that dies
+    (a crash, a signal, a config error) ends the whole graph within ``SUPERVISOR_PERIOD_S``
+    with a message naming it, its exit code or signal and its last output lines. The plant
+    prints its outcome on stdout at exit; node output goes to ``<bag>/../<node>.log``.
+
+    Args:
+        on_started: Called once with the processes by node name after they are started
+            (tests use it to kill one).
+        external_controllers: Node names of the user's controllers that drive the run
+            instead of the experiment's (they are not started here).
     """
-    params = node_parameters(experiment, bag, storage, compression)
+    params = node_parameters(experiment, bag, storage, compression,
+                             external_controllers=external_controllers)
     processes: dict[str, subprocess.Popen[bytes]] = {}
-    log_dir = Path(bag).parent if bag is not None else None
+    outputs: dict[str, Any] = {}
+    files = contextlib.ExitStack()
     try:
         controllers = [spec.name for spec in experiment.controller_specs()]
         for name in ("recorder", *controllers, "trajectory", "plant"):
@@ -140,41 +170,96 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
             command = [sys.executable, "-m", module, "--ros-args", "-r", f"__node:={name}"]
             for key, value in params[name].items():
                 command += ["-p", f"{key}:={_ros_arg(value)}"]
-            processes[name] = subprocess.Popen(command, stdout=subprocess.PIPE,
+            # a file, not a pipe: a node printing more than a pipe holds never blocks
+            outputs[name] = files.enter_context(tempfile.TemporaryFile())  # noqa: SIM115
+            processes[name] = subprocess.Popen(command, stdout=outputs[name],
                                                stderr=subprocess.STDOUT)
-        logs: dict[str, bytes] = {}
-        try:
-            logs["plant"] = processes["plant"].communicate(timeout=timeout_s)[0]
-        except subprocess.TimeoutExpired:
-            return GraphResult(False, f"timed out after {timeout_s:g} s", timeout_s, -1)
-        for name, process in processes.items():
-            if name == "plant":
-                continue
-            try:
-                logs[name] = process.communicate(timeout=60.0)[0]
-            except subprocess.TimeoutExpired:
-                process.kill()
-                logs[name] = process.communicate()[0]
-        if log_dir is not None:
+        if on_started is not None:
+            on_started(processes)
+        failed = _supervise(processes, timeout_s)
+        overdue = {n for n, p in processes.items() if p.poll() is None}
+        _stop(processes.values())
+        logs = {}
+        for name, output in outputs.items():
+            output.seek(0)
+            logs[name] = output.read()
+        if bag is not None:
             for name, text in logs.items():
-                (log_dir / f"{name}.log").write_bytes(text)
-        # EXIT_RUN_FAILED only says the run ended in error: the plant's outcome says why
-        failed = {n: logs[n].decode(errors="replace").strip().splitlines()
-                  for n, p in processes.items() if p.returncode not in (0, EXIT_RUN_FAILED)}
+                (Path(bag).parent / f"{name}.log").write_bytes(text)
         outcome = _plant_outcome(logs["plant"].decode(errors="replace"))
+        if failed == ["(timeout)"]:
+            return GraphResult(False, f"timed out after {timeout_s:g} s", timeout_s,
+                               outcome.get("steps", -1))
         if failed:
-            reason = "; ".join(f"{n}: {lines[-1] if lines else 'exited with an error'}"
-                               for n, lines in failed.items())
+            reason = "; ".join(_exit_reason(n, processes[n].returncode, logs[n], n in overdue)
+                               for n in failed)
             return GraphResult(False, reason, outcome.get("wall_s", float("nan")),
                                outcome.get("steps", -1))
         if not outcome:
             return GraphResult(False, "the plant exited without a final status", float("nan"), -1)
         return GraphResult(outcome["ok"], outcome["message"], outcome["wall_s"], outcome["steps"])
     finally:
-        for process in processes.values():
-            if process.poll() is None:
-                process.kill()
-                process.wait()
+        _stop(processes.values())
+        files.close()
+
+
+# How often the supervisor looks at its nodes [s], and how long the others may take to exit
+# once the plant has (they only flush and acknowledge) [s].
+SUPERVISOR_PERIOD_S = 0.05
+EXIT_GRACE_S = 30.0
+
+
+def _supervise(processes: dict[str, subprocess.Popen[bytes]], timeout_s: float) -> list[str]:
+    """Wait for the graph to end; the names of the nodes that failed (in the order they did),
+    or ``["(timeout)"]``. A node fails when it exits with a status other than 0 or
+    EXIT_RUN_FAILED (the plant's outcome says why a run failed), or is killed by a signal;
+    the first failure ends every other node."""
+    deadline = time.monotonic() + timeout_s
+    plant_ended_at: float | None = None
+    while True:
+        failed = [n for n, p in processes.items()
+                  if p.poll() is not None and p.returncode not in (0, EXIT_RUN_FAILED)]
+        if failed:
+            return failed
+        now = time.monotonic()
+        if plant_ended_at is None and processes["plant"].poll() is not None:
+            plant_ended_at = now
+        if all(p.poll() is not None for p in processes.values()):
+            return []
+        if plant_ended_at is not None and now - plant_ended_at > EXIT_GRACE_S:
+            return [n for n, p in processes.items() if p.poll() is None]
+        if now > deadline:
+            return ["(timeout)"]
+        time.sleep(SUPERVISOR_PERIOD_S)
+
+
+def _stop(processes: Iterable[subprocess.Popen[bytes]], grace_s: float = 2.0) -> None:
+    """SIGINT every running process (a recorder then closes its bag), SIGKILL after
+    ``grace_s``."""
+    running = [p for p in processes if p.poll() is None]
+    for process in running:
+        process.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + grace_s
+    for process in running:
+        try:
+            process.wait(timeout=max(0.0, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+
+
+def _exit_reason(name: str, returncode: int, output: bytes, overdue: bool = False,
+                 last_lines: int = 3) -> str:
+    """One line naming a failed node, its exit code or signal, and its last output lines."""
+    if overdue:
+        how = f"still running {EXIT_GRACE_S:g} s after the plant ended, stopped"
+    elif returncode < 0:
+        how = f"killed by {signal.Signals(-returncode).name}"
+    else:
+        how = f"exit code {returncode}"
+    lines = [line for line in output.decode(errors="replace").splitlines() if line.strip()]
+    tail = " | ".join(lines[-last_lines:]) if lines else "no output"
+    return f"{name}: {how}: {tail}"
 
 
 def _plant_outcome(output: str) -> dict[str, Any]:

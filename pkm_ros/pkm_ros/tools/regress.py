@@ -37,6 +37,7 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from pkm_interfaces_py import cdr, qos, topics
+from pkm_interfaces_py.channels import CONTRACT_VERSION
 from pkm_ros.bags.contents import NS, ROBOT, bag_experiment, iter_raw
 from pkm_ros.bags.reader import custom_data
 from pkm_ros.core.errors import ConfigError, PkmError
@@ -142,8 +143,9 @@ class RegressNode(Node):
     def __init__(self, stream: Iterator[tuple[str, int, bytes]], command_kind: str,
                  final_stamp_ns: int, actuator_names: tuple[str, ...], timeout_s: float,
                  controllers: int = 1, force_sensor_topics: tuple[str, ...] = (),
-                 **kwargs: Any) -> None:
+                 period_ns: int = 1, **kwargs: Any) -> None:
         super().__init__("pkm_regress", **kwargs)
+        self._period_ns = period_ns
         self._stream = stream
         self._command_topic = topics.command_topic(command_kind)
         self._recorded_commands = {self._command_topic,
@@ -209,6 +211,8 @@ class RegressNode(Node):
                 self._peeked = item
                 break
             if topic in self._recorded_commands:
+                if t_ns >= self._final_ns:
+                    continue  # an answer to the final state, which ends the run unanswered
                 names = tuple(self.comparison.effort(raw)[1])
                 self._expected.setdefault(t_ns, {}).setdefault(names, raw)
                 self._match(t_ns)
@@ -280,6 +284,11 @@ class RegressNode(Node):
             if self.state_pub.get_subscription_count() >= 1:
                 self.started = True
                 self._wall_start = time.perf_counter()
+                # what the plant says at step 0: a foreign controller learns N from it
+                self.diagnostics_pub.publish(cdr.diagnostic(
+                    "plant", DiagnosticStatus.OK, "started",
+                    {"steps": str(self._final_ns // self._period_ns),
+                     "contract_version": CONTRACT_VERSION}, 0))
                 self._advance()
             elif now - self._last_progress > self._timeout_s:
                 self._fail(f"no controller subscribed to {topics.ENCODER_STATE} within "
@@ -415,7 +424,8 @@ def _run(bag: Path, experiment: Experiment, robot: Any, timeout_s: float,
             node = RegressNode(iter_raw(bag, wanted), robot.command_kind,
                                experiment.n_steps * experiment.period_ns, robot.actuator_names,
                                timeout_s, controllers=len(experiment.controller_specs()),
-                               force_sensor_topics=sensors, context=context)
+                               force_sensor_topics=sensors, period_ns=experiment.period_ns,
+                               context=context)
             nodes.append(node)
             executor = EventsExecutor(context=context)
             executor.add_node(node)

@@ -1,0 +1,74 @@
+"""The README's example foreign controller (examples/pd_controller.py, default QoS) drives our
+plant and trajectory in both layouts, and the bag records everything it sent."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pkm_ros.bags.reader import custom_data, read_record
+from pkm_ros.core.experiment import load_experiment
+from pkm_ros.tools.graph import run_composed, run_processes
+
+REPO = Path(__file__).resolve().parents[2]
+EXAMPLE = REPO / "examples" / "pd_controller.py"
+
+
+@pytest.mark.parametrize("runner", [run_composed, run_processes], ids=["composed", "processes"])
+def test_example_controller_drives_the_planar_stage(ros_domain: int, tmp_path: Path,
+                                                    runner) -> None:
+    """Declared as an external controller, the default-QoS example answers every state: the
+    run ends OK, the bag holds one command per state (none lost to a QoS mismatch) and names
+    the example as the node that drove it, and the stage ends near the target."""
+    experiment = load_experiment("planar_p2p_pid")
+    controller = subprocess.Popen([sys.executable, str(EXAMPLE), "--ros-args", "-r",
+                                   "__node:=my_pd"], stdout=subprocess.PIPE,
+                                  stderr=subprocess.STDOUT)
+    try:
+        result = runner(experiment, tmp_path / "bag", external_controllers=("my_pd",),
+                        timeout_s=120.0)
+        assert result.ok and result.steps == experiment.n_steps, result.message
+        assert controller.wait(timeout=10.0) == 0
+    finally:
+        if controller.poll() is None:
+            controller.kill()
+        controller.wait()
+    record = read_record(tmp_path / "bag", ("x", "y"), "effort")
+    assert len(record.command) == experiment.n_steps + 1
+    assert np.all(np.isfinite(record.command[:-1]))
+    assert custom_data(tmp_path / "bag")["pkm/command_publishers"] == "my_pd"
+    final_error = np.abs(record.reference_q[-1] - record.encoder[-1])
+    assert final_error.max() < 5e-5, final_error
+
+
+def test_regress_replays_a_run_to_the_example_controller(ros_domain: int,
+                                                          tmp_path: Path) -> None:
+    """`regress --controller external` drives the example (which answers every state, the
+    final one included, and learns the run from the `started` status) and finds its
+    commands bitwise identical to the ones it recorded, with none left unanswered."""
+    from pkm_ros.tools.regress import regress
+
+    experiment = load_experiment("planar_p2p_pid").with_overrides(duration_s=0.02)
+    for step in ("record", "regress"):
+        controller = subprocess.Popen([sys.executable, str(EXAMPLE), "--ros-args", "-r",
+                                       "__node:=my_pd"], stdout=subprocess.PIPE,
+                                      stderr=subprocess.STDOUT)
+        try:
+            if step == "record":
+                result = run_composed(experiment, tmp_path / "bag",
+                                      external_controllers=("my_pd",), timeout_s=60.0)
+                assert result.ok, result.message
+            else:
+                regressed = regress(tmp_path / "bag", "external", timeout_s=30.0)
+            assert controller.wait(timeout=10.0) == 0
+        finally:
+            if controller.poll() is None:
+                controller.kill()
+            controller.wait()
+    assert regressed.comparison.ok, regressed.comparison.summary("N")
+    assert regressed.comparison.compared == experiment.n_steps
+    assert regressed.unanswered == 0

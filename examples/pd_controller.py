@@ -14,9 +14,12 @@ from __future__ import annotations
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.qos import LivelinessPolicy, QoSProfile
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Empty
 from trajectory_msgs.msg import JointTrajectory
 
 KP = 5.0e4  # [N/m]
@@ -42,6 +45,10 @@ class PdController(Node):
         self.create_subscription(JointState, "/pkm/encoder_state", self.on_state, 10)
         self.create_subscription(JointTrajectory, "/pkm/reference/joint", self.on_reference, 10)
         self.create_subscription(DiagnosticArray, "/diagnostics", self.on_diagnostics, 10)
+        # optional: announce liveliness, so that the plant ends the run within 2 s if we die
+        self.alive = self.create_publisher(Empty, f"/pkm/alive/{self.get_name()}", QoSProfile(
+            depth=1, liveliness=LivelinessPolicy.AUTOMATIC,
+            liveliness_lease_duration=Duration(seconds=1.5)))
 
     def on_reference(self, chunk: JointTrajectory) -> None:
         """Keep every point by its absolute stamp (chunk stamp + time_from_start)."""

@@ -2,6 +2,7 @@ rosbag2_bagfile_information:
   compression_format: ''
   compression_mode: ''
   custom_data:
+    pkm/command_publishers: module_controller,turntable_controller
     pkm/contract_version: '2'
     pkm/experiment: /work/main/config/experiments/arrow_pyramid_pidff_pass.yaml
     pkm/experiment_yaml: |
@@ -87,7 +88,7 @@ rosbag2_bagfile_information:
       timing: lockstep
       metrics: {kind: machining}
       paper: {source: 'seed 002 Table 3, experimental (the whole machining program on the
-          real ARROW, laser-free: from the encoders)', rmset_c_m: 7.0574e-06, rmser_c_deg: 0.017,
+          real ARROW, laser-free: from the encoders)', rmset_c_encoder_m: 7.0574e-06, rmser_c_encoder_deg: 0.017,
         rmset_j_m: 6.8796e-06, rmser_j_deg: 0.024}
     pkm/robot: arrow
   duration:

@@ -2,6 +2,7 @@ rosbag2_bagfile_information:
   compression_format: ''
   compression_mode: ''
   custom_data:
+    pkm/command_publishers: controller
     pkm/contract_version: '2'
     pkm/experiment: /work/main/config/experiments/veloce_p2p_affpd.yaml
     pkm/experiment_yaml: |

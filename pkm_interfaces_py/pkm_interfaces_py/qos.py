@@ -9,7 +9,14 @@ user's controller with default QoS can drive it.
 
 from __future__ import annotations
 
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.duration import Duration
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    LivelinessPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+)
 
 LOOP_DEPTH = 10000
 
@@ -32,6 +39,20 @@ DIAGNOSTICS = QoSProfile(
     depth=100,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
+
+# [s] a node whose process stops is declared gone this long after: short enough to end a
+# run within 2 s, long against the DDS threads' scheduling delays on a loaded 2-core machine.
+ALIVE_LEASE_S = 1.5
+
+ALIVE = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+    liveliness=LivelinessPolicy.AUTOMATIC,
+    liveliness_lease_duration=Duration(seconds=ALIVE_LEASE_S),
 )
 
 

@@ -40,6 +40,13 @@ def force_sensor_topic(sensor_name: str) -> str:
     return FORCE_SENSOR_WRENCH.format(name=sensor_name)
 
 
+def alive_topic(node_name: str) -> str:
+    """The topic whose publisher (std_msgs/Empty, never written to) carries a pkm node's
+    DDS liveliness: AUTOMATIC with a short lease, so the others notice within the lease
+    when the node's process dies (DDS itself forgets a dead participant only after 20 s)."""
+    return f"/pkm/alive/{node_name}"
+
+
 def command_topic(command_kind: str) -> str:
     """Command topic for ``effort`` or ``voltage`` actuators."""
     try:

@@ -72,3 +72,72 @@ def test_regress_replays_a_run_to_the_example_controller(ros_domain: int,
     assert regressed.comparison.ok, regressed.comparison.summary("N")
     assert regressed.comparison.compared == experiment.n_steps
     assert regressed.unanswered == 0
+
+
+def test_a_late_default_qos_controller_misses_nothing(ros_domain: int, tmp_path: Path) -> None:
+    """The example (VOLATILE subscriptions) started 4 s after the graph: the declared graph
+    waits for it, the references reach it, and the bag holds each state once (no re-sent
+    copies of t = 0)."""
+    experiment = load_experiment("planar_p2p_pid").with_overrides(duration_s=0.05)
+    result: list = []
+
+    def run() -> None:
+        result.append(run_processes(experiment, tmp_path / "bag",
+                                    external_controllers=("my_pd",), timeout_s=60.0))
+
+    import threading
+    import time
+
+    graph = threading.Thread(target=run)
+    graph.start()
+    time.sleep(4.0)
+    controller = subprocess.Popen([sys.executable, str(EXAMPLE), "--ros-args", "-r",
+                                   "__node:=my_pd"], stdout=subprocess.PIPE,
+                                  stderr=subprocess.STDOUT)
+    try:
+        graph.join(timeout=60.0)
+        assert result and result[0].ok, result and result[0].message
+        assert controller.wait(timeout=10.0) == 0
+    finally:
+        if controller.poll() is None:
+            controller.kill()
+        controller.wait()
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([tmp_path / "bag"]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert counts["/pkm/encoder_state"] == experiment.n_steps + 1
+    assert counts["/pkm/command/effort"] == experiment.n_steps + 1  # it answers the last too
+
+
+def test_a_killed_example_ends_the_composed_run_within_two_seconds(ros_domain: int,
+                                                                    tmp_path: Path) -> None:
+    """The example announces its liveliness: SIGKILL of it mid-run ends the composed graph
+    (one process: no supervisor) within 2 s, the plant naming it."""
+    import signal
+    import threading
+    import time
+
+    experiment = load_experiment("planar_p2p_pid").with_overrides(duration_s=60.0)
+    controller = subprocess.Popen([sys.executable, str(EXAMPLE), "--ros-args", "-r",
+                                   "__node:=my_pd"], stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL)
+    killed_at: list[float] = []
+
+    def kill_later() -> None:
+        time.sleep(4.0)
+        killed_at.append(time.monotonic())
+        controller.send_signal(signal.SIGKILL)
+
+    threading.Thread(target=kill_later, daemon=True).start()
+    try:
+        result = run_composed(experiment, tmp_path / "bag", external_controllers=("my_pd",),
+                              timeout_s=60.0)
+        ended_at = time.monotonic()
+    finally:
+        if controller.poll() is None:
+            controller.kill()
+        controller.wait()
+    assert killed_at and not result.ok
+    assert "my_pd is gone" in result.message, result.message
+    assert ended_at - killed_at[0] < 2.0 + 0.5, ended_at - killed_at[0]

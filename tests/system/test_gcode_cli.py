@@ -72,7 +72,7 @@ def test_bad_programs_are_one_line_errors_before_any_node(tmp_path: Path, progra
 
 
 def test_bad_options_and_limits_are_one_line_errors(tmp_path: Path) -> None:
-    """A non-gcode experiment with --gcode, a --plot that is not a PNG, and jerk or
+    """A non-gcode experiment with --gcode, a --plot matplotlib cannot write, and jerk or
     acceleration <= 0 in the experiment are refused naming the option or field."""
     out = pkm("run", "veloce_p2p_npd", "--gcode", str(CONTOUR), "--layout", "core",
               cwd=tmp_path)
@@ -80,8 +80,8 @@ def test_bad_options_and_limits_are_one_line_errors(tmp_path: Path) -> None:
         one_line_error(out.returncode, out.stderr)
     out = pkm("path", str(CONTOUR), "--experiment", "veloce_gcode_npd", "--plot", "p.txt",
               cwd=tmp_path)
-    assert "--plot: expected a .png file, got p.txt" in one_line_error(out.returncode,
-                                                                       out.stderr)
+    line = one_line_error(out.returncode, out.stderr)
+    assert "--plot: expected a file type matplotlib writes (" in line and "got p.txt" in line
     for field in ("jerk_max_m_s3", "acceleration_max_m_s2"):
         variant = tmp_path / f"{field}.yaml"
         variant.write_text(yaml.safe_dump({"extends": "veloce_gcode_npd",

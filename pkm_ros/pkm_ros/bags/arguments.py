@@ -20,7 +20,12 @@ def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--topics", nargs="+", metavar="TOPIC",
                         help="replay only these topics (/clock is always replayed)")
     parser.add_argument("--wait-subscribers", type=int, default=0, metavar="N",
-                        help="first wait until N subscriptions matched the replayed topics")
+                        help="first wait until N subscriptions matched the replayed topics, "
+                             "then keep every message for the readers (reliable, KEEP_ALL, "
+                             "at most 5 messages per topic ahead of their acknowledgements)")
+    parser.add_argument("--ack-timeout", type=float, default=10.0, metavar="S",
+                        help="fail (exit 2) when a reader has not acknowledged a message "
+                             "within S seconds (default 10)")
 
 
 def add_regress_arguments(parser: argparse.ArgumentParser) -> None:

@@ -1,6 +1,13 @@
-"""Recovery of bags left by a killed recorder: keep the complete MCAP chunks and append
-the summary, footer and metadata.yaml (``reindex``); sqlite3 bags get their metadata.yaml
-from the committed rows.
+"""Recovery of bags left by a killed recorder or cut short by a copy: keep the complete
+MCAP chunks and append the summary, footer and metadata.yaml (``reindex``); sqlite3 bags get
+their metadata.yaml from the committed rows.
+
+A bag is complete (nothing to reindex) when its storage file says so, not when it has a
+metadata.yaml: an MCAP file must end with its summary, footer and closing magic, and the
+message count of its summary statistics and of its chunks must be the one metadata.yaml
+lists; a sqlite3 file must hold the rows metadata.yaml lists. A truncated file beside the
+metadata.yaml written at close is recovered (its metadata.yaml rewritten, its custom data
+kept) or refused with one line when no complete chunk is left.
 
     python -m pkm_ros.bags.recovery reindex BAG"""
 
@@ -32,6 +39,7 @@ from pkm_ros.bags.mcap_format import (
     OP_METADATA,
     OP_METADATA_INDEX,
     OP_SCHEMA,
+    OP_STATISTICS,
     RECORD_PREFIX,
     ROSBAG2_METADATA,
     U16,
@@ -207,12 +215,82 @@ def scan_mcap(path: Path) -> McapScan:
     return scan
 
 
+FOOTER_SIZE = 9 + 20  # footer record: prefix, summary start, summary offset start, CRC
+
+
+def summary_message_count(mcap: Path) -> int | None:
+    """The message count of an MCAP file's summary statistics.
+
+    Returns:
+        The count, or None when the file does not end with a footer and the closing magic
+        pointing at an intact summary that holds a statistics record (it was never closed, or
+        it was cut after closing).
+    """
+    with open(mcap, "rb") as stream:
+        size = stream.seek(0, 2)
+        footer = size - 8 - FOOTER_SIZE
+        if footer < 8:
+            return None
+        stream.seek(footer)
+        tail = stream.read(FOOTER_SIZE + 8)
+        if tail[-8:] != MAGIC or RECORD_PREFIX.unpack_from(tail) != (OP_FOOTER, 20):
+            return None
+        summary_start, _, crc = struct.unpack_from("<QQI", tail, 9)
+        if not 8 <= summary_start <= footer:
+            return None
+        stream.seek(summary_start)
+        summary = stream.read(footer - summary_start)
+    if crc and zlib.crc32(tail[:FOOTER_SIZE - 4], zlib.crc32(summary)) != crc:
+        return None
+    pos = 0
+    while pos + 9 <= len(summary):
+        opcode, length = RECORD_PREFIX.unpack_from(summary, pos)
+        if opcode == OP_STATISTICS and length >= 8 and pos + 9 + 8 <= len(summary):
+            return U64.unpack_from(summary, pos + 9)[0]
+        pos += 9 + length
+    return None
+
+
+@dataclass(frozen=True)
+class ListedBag:
+    """What a bag's existing metadata.yaml says about it.
+
+    Attributes:
+        message_count: Messages it lists.
+        custom_data: Its custom data (written at close: what the recorder learned during the
+            run, beside what it knew at open).
+    """
+
+    message_count: int
+    custom_data: dict[str, str]
+
+
+def listed_bag(path: Path) -> ListedBag | None:
+    """The message count and custom data of ``path/metadata.yaml`` (None if it has none, or
+    one that is not a rosbag2 metadata file)."""
+    try:
+        info = yaml.safe_load((Path(path) / "metadata.yaml").read_text(encoding="utf-8"))
+        info = info["rosbag2_bagfile_information"]
+        custom = info.get("custom_data") or {}
+        return ListedBag(int(info["message_count"]), {str(k): str(v) for k, v in custom.items()})
+    except (OSError, UnicodeDecodeError, yaml.YAMLError, TypeError, KeyError, ValueError,
+            AttributeError):
+        return None
+
+
 def reindex(path: Path) -> int:
-    """Repair a bag whose recorder was killed, as ``ros2 bag reindex`` would.
+    """Repair a bag whose recorder was killed or whose storage file was cut, as
+    ``ros2 bag reindex`` would.
+
+    Whether there is something to repair is decided by the storage file, not by the presence
+    of metadata.yaml: an MCAP file is complete when it ends with its summary, footer and
+    closing magic and the messages of its summary statistics and of its chunks are the ones
+    metadata.yaml lists; a sqlite3 file when it holds the rows metadata.yaml lists.
 
     MCAP: every complete chunk is kept; what follows the last one is cut; the message
     indexes of the last chunk are rebuilt if they were cut; the summary, footer and
-    metadata.yaml (custom data from the ``pkm`` metadata record written at open) are added.
+    metadata.yaml are added (custom data from the ``pkm`` metadata record written at open,
+    updated with the custom data of an existing metadata.yaml, written at close).
     sqlite3: the committed rows are kept (the WAL is replayed) and metadata.yaml is written
     from them and the metadata row written at open.
 
@@ -220,23 +298,37 @@ def reindex(path: Path) -> int:
         The number of messages recovered.
 
     Raises:
-        BagWriteError: No single storage file in ``path``, or the bag is already complete.
+        BagWriteError: No single storage file in ``path``; the bag is complete; its
+            metadata.yaml lists messages of which the cut file keeps no complete chunk
+            (nothing is changed then).
     """
     path = Path(path)
-    if path.is_dir() and (path / "metadata.yaml").is_file():
-        raise BagWriteError(f"{path} is complete (it has its metadata.yaml); nothing to reindex")
+    listed = listed_bag(path) if path.is_dir() else None
     mcaps = sorted(path.glob("*.mcap")) if path.is_dir() else []
     databases = sorted(path.glob("*.db3")) if path.is_dir() else []
     if len(databases) == 1 and not mcaps:
-        return _reindex_sqlite3(databases[0])
+        return _reindex_sqlite3(databases[0], listed)
     if len(mcaps) != 1:
         raise BagWriteError(f"{path}: expected one .mcap or .db3 file to reindex, found "
                             f"{len(mcaps) + len(databases)}")
     mcap = mcaps[0]
     scan = scan_mcap(mcap)
+    if listed is not None:
+        in_summary = summary_message_count(mcap)
+        if in_summary is not None and in_summary == scan.message_count == listed.message_count:
+            raise BagWriteError(
+                f"{path} is complete ({mcap.name} ends with its summary and footer and holds "
+                f"the {listed.message_count} messages metadata.yaml lists); nothing to reindex")
+        if scan.chunks == 0 and listed.message_count > 0:
+            raise BagWriteError(
+                f"cannot reindex {path}: {mcap.name} ({mcap.stat().st_size} bytes) keeps no "
+                f"complete chunk of the {listed.message_count} messages metadata.yaml lists; "
+                "nothing changed")
     with open(mcap, "rb") as stream:
         records = [r for r in _records(stream, 8) if r[0] < scan.end_offset]
     tail = _Tail(mcap, scan)
+    if listed is not None:
+        tail.custom_data.update(listed.custom_data)
     end = 8
     rebuild: tuple[int, bytes, list[tuple[int, int, int]]] | None = None
     for i, (offset, opcode, body) in enumerate(records):
@@ -268,8 +360,9 @@ def reindex(path: Path) -> int:
     return scan.message_count
 
 
-def _reindex_sqlite3(database: Path) -> int:
-    """metadata.yaml of a killed recorder's sqlite3 bag, from its committed rows."""
+def _reindex_sqlite3(database: Path, listed: ListedBag | None = None) -> int:
+    """metadata.yaml of a killed recorder's sqlite3 bag, from its committed rows (refused
+    when the rows are the ones an existing metadata.yaml lists)."""
     from rosbags.rosbag2.metadata import parse_qos
 
     try:
@@ -283,14 +376,22 @@ def _reindex_sqlite3(database: Path) -> int:
         for topic in topics:
             topic.count = db.execute("SELECT COUNT(*) FROM messages WHERE topic_id = ?",
                                      (topic.id,)).fetchone()[0]
+        if listed is not None and listed.message_count == sum(t.count for t in topics):
+            db.close()
+            raise BagWriteError(
+                f"{database.parent} is complete ({database.name} holds the "
+                f"{listed.message_count} messages metadata.yaml lists); nothing to reindex")
         start, end = db.execute("SELECT MIN(timestamp), MAX(timestamp) FROM messages").fetchone()
         db.execute("PRAGMA journal_mode=DELETE")
         db.close()
     except (sqlite3.Error, TypeError, yaml.YAMLError) as error:
-        raise BagWriteError(f"cannot reindex {database}: {error}") from None
+        message = " ".join(str(error).split())
+        raise BagWriteError(f"cannot reindex {database}: {message}") from None
     compression = "zstd" if (written or {}).get("compression_mode") == "message" else "none"
+    custom = {**dict((written or {}).get("custom_data") or {}),
+              **(listed.custom_data if listed is not None else {})}
     info = bag_metadata("sqlite3", [database.name], topics, start or 0, end or 0, compression,
-                        dict((written or {}).get("custom_data") or {}))
+                        custom)
     write_metadata_file(database.parent, info)
     return sum(t.count for t in topics)
 
@@ -382,12 +483,16 @@ def main(argv: list[str] | None = None) -> int:
     sub.add_parser("reindex", help="make a killed recorder's bag readable again").add_argument(
         "bag", type=Path, help="bag directory")
     args = parser.parse_args(argv)
+    listed = listed_bag(args.bag) if Path(args.bag).is_dir() else None
     try:
         count = reindex(args.bag)
-    except PkmError as error:
-        print(f"{parser.prog}: error: {error}", file=sys.stderr)
+    except (PkmError, OSError) as error:
+        message = " ".join(str(error).split())
+        print(f"{parser.prog}: error: {message}", file=sys.stderr)
         return 2
-    print(f"{args.bag}: recovered {count} messages; metadata.yaml written")
+    replaced = f" (the one it had listed {listed.message_count})" \
+        if listed is not None and listed.message_count != count else ""
+    print(f"{args.bag}: recovered {count} messages; metadata.yaml written{replaced}")
     return 0
 
 

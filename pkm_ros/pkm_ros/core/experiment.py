@@ -1,17 +1,86 @@
-"""Experiment description (robot, scheme, gains, trajectory, rate) and its typed loader."""
+"""Experiment description (robot, scheme, gains, trajectory, rate) and its typed loader, and
+the rules its timing obeys wherever it comes from (YAML, ``pkm run`` flags, node parameters).
+"""
 
 from __future__ import annotations
 
+import contextlib
+import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+import numpy as np
 import yaml
 
-from pkm_ros.core.config import load_extending, load_yaml, merged, number, resolve, section
+from pkm_ros.core.config import (
+    InvalidValueError,
+    check_keys,
+    checked_number,
+    load_extending,
+    load_yaml,
+    merged,
+    named,
+    naming_file,
+    resolve,
+    section,
+)
 from pkm_ros.core.errors import ConfigError
 
+if TYPE_CHECKING:
+    from pkm_ros.core.plant.base import Plant
+    from pkm_ros.core.robots.base import Robot
+    from pkm_ros.core.trajectories.base import ReferenceTrajectory
+
 TIMING_MODES = ("lockstep",)
+EXPERIMENT_KEYS = ("name", "description", "extends", "robot", "controller", "controllers",
+                   "trajectory", "rate_hz", "duration_s", "command_delay_steps", "timing",
+                   "metrics", "paper")
+CONTROLLER_KEYS = ("scheme", "gains", "name", "actuators")
+GAINS_FILE_KEYS = ("scheme", "robot", "description", "gains")
+# every setting a metric set of pkm_ros.core.metric_sets reads from ``metrics:``
+METRICS_KEYS = ("kind", "settling_band_m", "endpoint_window_s", "start_s", "end_s", "skip_s",
+                "contact_wrench", "contact_threshold_n", "steady_settle_s")
+# The fastest control rate a run may have. The papers' fastest loop is seed 004's 10 kHz (xPC
+# Target; the shipped experiments run at 1-10 kHz). The plant integrates each period in
+# substeps of at most max_substep_s (100 us in every shipped robot, closed_chain.py), so above
+# 10 kHz a period is a single substep and a faster rate adds steps (and bag bytes) without
+# making the plant any more accurate. 100 kHz (a 10 us period, exact in integer nanoseconds)
+# leaves 10x headroom for rate studies and refuses the typo asking for 1e9 steps a second.
+MAX_RATE_HZ = 100_000.0
+_RATE_WHY = "10x the papers' fastest 10 kHz loop; the plant's 100 us substeps gain nothing above"
+# Share of the available memory a run may be predicted to fill (`check_run_fits`).
+MEMORY_SHARE = 0.5
+FLOAT_BYTES = 8  # every recorded column is float64 (core/simulate.py, bags/reader.py)
+
+
+def check_rate_hz(value: Any) -> float:
+    """A control rate [Hz]: a number in (0, MAX_RATE_HZ] (``rate_hz``, ``--rate``, ``--rates``).
+
+    Raises:
+        InvalidValueError: Not a number, <= 0 or above MAX_RATE_HZ (the caller names it).
+    """
+    return float(checked_number(value, above=0.0, maximum=MAX_RATE_HZ, unit="Hz",
+                                why=_RATE_WHY))
+
+
+def check_duration_s(value: Any) -> float:
+    """A simulated time [s]: a finite number > 0 (``duration_s``, ``--duration``).
+
+    Raises:
+        InvalidValueError: Not a number, not finite or <= 0 (the caller names it).
+    """
+    return float(checked_number(value, above=0.0))
+
+
+def check_delay_steps(value: Any) -> int:
+    """Samples between a command's computation and its application: an integer >= 0
+    (``command_delay_steps`` in YAML and as the plant's parameter).
+
+    Raises:
+        InvalidValueError: Not an integer or negative (the caller names it).
+    """
+    return int(checked_number(value, integer=True, minimum=0))
 
 
 @dataclass(frozen=True)
@@ -87,13 +156,28 @@ class Experiment:
 
     def with_overrides(self, rate_hz: float | None = None,
                        duration_s: float | None = None) -> Experiment:
-        """Copy with a different rate or duration (CLI flags), validated."""
+        """Copy with a different rate or duration, validated (`check_rate_hz`,
+        `check_duration_s`; the run must last at least one control period).
+
+        Raises:
+            InvalidValueError: A value breaks its rule; its ``name`` is the field (``rate_hz`` or
+                ``duration_s``) and its ``problem`` can be given another name: the CLI's flag
+                (``--rate``) or a node's parameter.
+        """
         changes: dict[str, float] = {}
-        if rate_hz is not None:
-            changes["rate_hz"] = _positive(rate_hz, "--rate")
-        if duration_s is not None:
-            changes["duration_s"] = _positive(duration_s, "--duration")
-        return replace(self, **changes)
+        for key, value, check in (("rate_hz", rate_hz, check_rate_hz),
+                                  ("duration_s", duration_s, check_duration_s)):
+            if value is not None:
+                try:
+                    changes[key] = check(value)
+                except InvalidValueError as error:
+                    raise InvalidValueError(error.problem, key) from None
+        done = replace(self, **changes)
+        if done.n_steps < 1:
+            raise InvalidValueError(f"must last at least one control period ({done.period_s:g} s "
+                                    f"at {done.rate_hz:g} Hz), got {done.duration_s:g}",
+                                    "duration_s")
+        return done
 
 
 def embed_program(trajectory: dict[str, Any], where: str) -> dict[str, Any]:
@@ -138,12 +222,6 @@ def with_gcode_program(experiment: Experiment, file: str | Path, directory: Path
                    duration_s=experiment.duration_s)
 
 
-def _positive(value: float, name: str) -> float:
-    if not value > 0.0:
-        raise ConfigError(f"{name}: must be > 0, got {value}")
-    return float(value)
-
-
 def _inherit(parent: dict[str, Any], child: dict[str, Any]
              ) -> tuple[dict[str, Any], dict[str, Any]]:
     """What a variant does not take from the experiment it extends: its ``name`` (a variant
@@ -172,54 +250,88 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
     A file with ``extends: OTHER`` starts from experiment OTHER and overrides what it sets
     (mappings key by key, e.g. only ``controller.gains``); it does not inherit OTHER's
     ``paper:`` figures unless it says ``paper: inherit`` (or ``paper: {inherit: true, ...}``).
+
+    Raises:
+        ConfigError: A missing or malformed field, or an unknown key anywhere in the file (its
+            sections, its gains, its trajectory), naming the file and the key path.
     """
     path = resolve("experiments", name_or_path)
     data = load_extending(path, "experiments", _inherit)
     where = path.stem
-    robot = data.get("robot")
-    if not isinstance(robot, str) or not robot:
-        raise ConfigError(f"{where}.robot: missing")
-    specs = _controller_specs(data, where)
-    timing = data.get("timing", "lockstep")
-    if timing not in TIMING_MODES:
-        raise ConfigError(f"{where}.timing: expected one of {TIMING_MODES}, got {timing!r}")
-    delay = number(data, "command_delay_steps", where, default=0.0)
-    if delay < 0 or delay != int(delay):
-        raise ConfigError(f"{where}.command_delay_steps: expected an integer >= 0, got {delay}")
+    with naming_file("experiments", path, where):
+        check_keys(data, EXPERIMENT_KEYS, where)
+        robot = data.get("robot")
+        if not isinstance(robot, str) or not robot:
+            raise ConfigError(f"{where}.robot: missing")
+        specs = _controller_specs(data, where)
+        timing = data.get("timing", "lockstep")
+        if timing not in TIMING_MODES:
+            raise ConfigError(f"{where}.timing: expected one of {TIMING_MODES}, got {timing!r}")
+        delay = named(f"{where}.command_delay_steps", check_delay_steps,
+                      data.get("command_delay_steps", 0))
+        trajectory = section(data, "trajectory", where)
+        from pkm_ros.core.trajectories import check_trajectory_keys
+
+        check_trajectory_keys(trajectory, f"{where}.trajectory")
+        metrics = data.get("metrics") or {}
+        if not isinstance(metrics, dict):
+            raise ConfigError(f"{where}.metrics: expected a mapping")
+        check_keys(metrics, METRICS_KEYS, f"{where}.metrics")
+        rate = _required(data, "rate_hz", where, check_rate_hz)
+        duration = _required(data, "duration_s", where, check_duration_s)
     return Experiment(
         name=str(data.get("name", where)),
         robot=robot,
         scheme=specs[0].scheme,
         gains=dict(specs[0].gains),
-        trajectory=embed_program(section(data, "trajectory", where), f"{where}.trajectory"),
-        rate_hz=number(data, "rate_hz", where, positive=True),
-        duration_s=number(data, "duration_s", where, positive=True),
-        command_delay_steps=int(delay),
+        trajectory=embed_program(trajectory, f"{where}.trajectory"),
+        rate_hz=rate,
+        duration_s=duration,
+        command_delay_steps=delay,
         timing=timing,
-        metrics=dict(data.get("metrics") or {}),
+        metrics=dict(metrics),
         paper=dict(data.get("paper") or {}),
         source=path,
         controllers=specs if data.get("controllers") is not None else (),
     )
 
 
+def _required(data: dict[str, Any], key: str, where: str, check: Any) -> Any:
+    """``check(data[key])``, naming ``where.key`` (missing, or breaking the rule)."""
+    if key not in data:
+        raise ConfigError(f"{where}.{key}: missing")
+    value = data[key]
+    if isinstance(value, str):  # PyYAML (YAML 1.1) reads 1.0e8 as a string
+        with contextlib.suppress(ValueError):
+            value = float(value)
+    return named(f"{where}.{key}", check, value)
+
+
 def _controller_spec(data: Any, where: str, name: str, listed: bool) -> ControllerSpec:
     """One ``{scheme, gains[, name, actuators]}`` entry, its gains file resolved."""
     if not isinstance(data, dict):
         raise ConfigError(f"{where}: expected a mapping with scheme and gains")
+    check_keys(data, CONTROLLER_KEYS, where)
     scheme = data.get("scheme")
     if not isinstance(scheme, str) or not scheme:
         raise ConfigError(f"{where}.scheme: missing")
+    from pkm_ros.core.controllers import check_gain_keys
+
     gains = data.get("gains")
     if isinstance(gains, str):
         gains_path = resolve("controllers", gains)
         gains_file = load_yaml(gains_path)
-        if gains_file.get("scheme") not in (None, scheme):
-            raise ConfigError(
-                f"{where}.gains: {gains_path.name} is for scheme "
-                f"'{gains_file.get('scheme')}', not '{scheme}'")
-        gains = section(gains_file, "gains", gains_path.stem)
-    elif not isinstance(gains, dict):
+        with naming_file("controllers", gains_path, gains_path.stem):
+            check_keys(gains_file, GAINS_FILE_KEYS, gains_path.stem)
+            if gains_file.get("scheme") not in (None, scheme):
+                raise ConfigError(
+                    f"{where}.gains: {gains_path.name} is for scheme "
+                    f"'{gains_file.get('scheme')}', not '{scheme}'")
+            gains = section(gains_file, "gains", gains_path.stem)
+            check_gain_keys(scheme, gains, f"{gains_path.stem}.gains")
+    elif isinstance(gains, dict):
+        check_gain_keys(scheme, gains, f"{where}.gains")
+    else:
         raise ConfigError(f"{where}.gains: expected a controller config name or a mapping")
     actuators = data.get("actuators")
     if listed:
@@ -261,3 +373,93 @@ def _controller_specs(data: dict[str, Any], where: str) -> tuple[ControllerSpec,
         if owned.count(actuator) > 1:
             raise ConfigError(f"{where}.controllers: actuator {actuator} is claimed twice")
     return specs
+
+
+# -- the size of a run, checked before it starts -------------------------------------------------
+def available_memory_bytes() -> int | None:
+    """Memory the system can give a new run [bytes]: ``MemAvailable`` of /proc/meminfo (Linux),
+    else the free physical pages (``os.sysconf``), else None (unknown: no memory check)."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as stream:
+            for line in stream:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_AVPHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (AttributeError, OSError, ValueError):
+        return None
+
+
+def record_row_floats(robot: Robot, plant: Plant, controller_states: int = 0) -> int:
+    """float64 columns of one recorded step, as `pkm_ros.core.simulate` stores a RunRecord
+    row (and `pkm_ros.bags.reader` reads one back): the time and loop-closure gap (2); encoder,
+    command, joint reference position and velocity, truth position and velocity, effort
+    (7 per actuator); task reference and truth pose (2 per task coordinate); the plant's
+    effort channels (motor currents, internal forces, wrenches); the controllers' states."""
+    from pkm_interfaces_py.channels import plant_effort_channels
+
+    n_act, n_task = robot.n_actuators, len(robot.task_names)
+    channels = sum(len(getattr(plant, c.names)) * len(c.record) for c in plant_effort_channels())
+    return 2 + 7 * n_act + 2 * n_task + channels + controller_states
+
+
+def trajectory_bytes(trajectory: ReferenceTrajectory) -> int:
+    """Bytes of the numpy arrays a trajectory holds (a G-code path's points and spline
+    coefficients; the analytic trajectories hold next to nothing)."""
+    total = 0
+    for value in vars(trajectory).values():
+        items = value if isinstance(value, (list, tuple)) else (value,)
+        total += sum(item.nbytes for item in items if isinstance(item, np.ndarray))
+    return total
+
+
+def predicted_run_bytes(experiment: Experiment, row_floats: int, held_bytes: int = 0) -> int:
+    """Memory a run is predicted to fill: (n_steps + 1) rows x ``row_floats`` x 8 bytes, plus
+    ``held_bytes`` (the trajectory held in memory)."""
+    return (experiment.n_steps + 1) * row_floats * FLOAT_BYTES + held_bytes
+
+
+def check_run_fits(experiment: Experiment, robot: Robot | None = None,
+                   plant: Plant | None = None, trajectory: ReferenceTrajectory | None = None,
+                   controller_states: int | None = None, available: int | None = None) -> None:
+    """Refuse a run predicted (`predicted_run_bytes`) to fill more than MEMORY_SHARE of the
+    available memory, before it starts: what ``pkm run`` (every layout) and every node call.
+    The robot, plant and controllers not given are built from the experiment (milliseconds);
+    the trajectory is counted only if given (building a G-code path takes a quarter second,
+    for kilobytes).
+
+    Args:
+        experiment: The run.
+        robot: Its robot.
+        plant: Its plant (the recorded effort channels).
+        trajectory: Its trajectory (the memory it holds).
+        controller_states: Internal-state columns its controllers record.
+        available: Available memory [bytes]; default `available_memory_bytes`.
+
+    Raises:
+        ConfigError: The prediction exceeds the share (the message gives the figures).
+    """
+    available = available_memory_bytes() if available is None else available
+    if available is None:
+        return
+    from pkm_ros.core.plant.assembly import build_plant
+    from pkm_ros.core.robots import load_robot
+
+    robot = robot or load_robot(experiment.robot)
+    plant = plant or build_plant(robot)
+    if controller_states is None:
+        from pkm_ros.core.controllers import build_slots
+
+        slots = build_slots(experiment.controller_specs(), robot, experiment.period_s)
+        controller_states = sum(len(s.controller.internal_state_names()) for s in slots)
+    row = record_row_floats(robot, plant, controller_states)
+    held = trajectory_bytes(trajectory) if trajectory is not None else 0
+    need = predicted_run_bytes(experiment, row, held)
+    if need > MEMORY_SHARE * available:
+        raise ConfigError(
+            f"{experiment.name}: the run would fill {need / 1e9:.3g} GB ({experiment.n_steps + 1}"
+            f" steps x {row * FLOAT_BYTES} recorded bytes + {held} trajectory bytes), more than "
+            f"half of the {available / 1e9:.3g} GB available; lower the rate or shorten the "
+            "duration")

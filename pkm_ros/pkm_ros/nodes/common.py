@@ -5,16 +5,19 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+import time
 from collections.abc import Callable, Iterable, Iterator
-from typing import Protocol
+from typing import Any, Protocol
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.context import Context
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.task import Future
+from std_msgs.msg import Empty
 
 from pkm_interfaces_py import cdr, channels, qos, topics
 from pkm_interfaces_py.channels import Channel
@@ -31,17 +34,36 @@ EXIT_RUN_FAILED = 3
 
 
 def declare_experiment(node: Node) -> Experiment:
-    """Declare ``experiment``, ``rate_hz``, ``duration_s`` and load the experiment.
+    """Declare ``experiment``, ``rate_hz``, ``duration_s`` and load the experiment, checked as
+    ``pkm run`` checks its input (the same functions): the experiment file (unknown keys
+    included), the rate and duration (``rate_hz`` as ``--rate``: at most MAX_RATE_HZ), and
+    the predicted size of the run (`check_run_fits`), before the node creates anything.
 
     ``rate_hz`` and ``duration_s`` of 0 keep the experiment's values.
+
+    Raises:
+        PkmError: One line naming the node and the parameter or the file.
     """
-    name = node.declare_parameter("experiment", "").value
-    if not name:
-        raise PkmError(f"{node.get_name()}: parameter 'experiment' is required "
-                       "(a name in config/experiments or a YAML path)")
-    rate = node.declare_parameter("rate_hz", 0.0).value
-    duration = node.declare_parameter("duration_s", 0.0).value
-    return load_experiment(name).with_overrides(rate_hz=rate or None, duration_s=duration or None)
+    from pkm_ros.core.config import InvalidValueError
+    from pkm_ros.core.experiment import check_duration_s, check_rate_hz, check_run_fits
+    from pkm_ros.nodes.parameters import declare, required, zero_or
+
+    name = declare(node, "experiment", "",
+                   required("a name in config/experiments or a YAML path"))
+    rate = declare(node, "rate_hz", 0.0, zero_or(check_rate_hz), "control rate [Hz]; 0: the "
+                   "experiment's")
+    duration = declare(node, "duration_s", 0.0, zero_or(check_duration_s),
+                       "simulated time [s]; 0: the experiment's")
+    try:
+        experiment = load_experiment(name).with_overrides(rate_hz=rate or None,
+                                                          duration_s=duration or None)
+    except InvalidValueError as error:
+        raise error.parameter(node.get_name()) from None
+    try:
+        check_run_fits(experiment)
+    except PkmError as error:
+        raise PkmError(f"{node.get_name()}: {error}") from None
+    return experiment
 
 
 def truth_channels(plant: Plant) -> list[tuple[Channel, tuple[str, ...]]]:
@@ -117,12 +139,80 @@ def run_end_status(msg: DiagnosticArray) -> DiagnosticStatus | None:
     return None
 
 
+# [s] after a watched node left cleanly, how long its last messages (the plant's end of run)
+# may take to be handled before its leaving counts as the end of the run
+LEFT_GRACE_S = 0.5
+
+
+def announce_and_watch(node: Node, watched: Iterable[str],
+                       on_gone: Callable[[str, str], None]) -> None:
+    """Carry ``node``'s liveliness on its alive topic, and call ``on_gone(name, why)`` when a
+    watched node's process stops asserting its own (dies, or hangs in native code) for
+    ``qos.ALIVE_LEASE_S``, or ``LEFT_GRACE_S`` after it exited cleanly (its publisher
+    destroyed). The callee ignores it once the run is over: a node leaving after the end is
+    the normal case."""
+    node.create_publisher(Empty, topics.alive_topic(node.get_name()), qos.ALIVE)
+    for name in watched:
+        def on_liveliness(info: Any, name: str = name) -> None:
+            if info.not_alive_count_change > 0:
+                on_gone(name, f"is gone (no liveliness for {qos.ALIVE_LEASE_S:g} s)")
+            elif info.alive_count_change < 0 and info.alive_count == 0:
+                def after_grace() -> None:
+                    node.destroy_timer(timer)
+                    on_gone(name, "exited")
+
+                timer = node.create_timer(LEFT_GRACE_S, after_grace)
+
+        node.create_subscription(
+            Empty, topics.alive_topic(name), lambda _: None, qos.ALIVE,
+            event_callbacks=SubscriptionEventCallbacks(liveliness=on_liveliness))
+
+
+# [s] how long a node's last samples may wait for their readers' acknowledgements at exit:
+# a recorder in another process can lag seconds behind at 10 kHz; a run that ended because a
+# node is gone waits briefly, since the dead node's readers stay matched until DDS's lease ends.
+ACK_BUDGET_S = 30.0
+# key of the plant's final /diagnostics value naming the node whose loss ended the run
+LOST_PARTICIPANT = "lost_participant"
+ACK_BUDGET_AFTER_LOSS_S = 0.5
+
+
+def wait_for_acks(publishers: Iterable[Any], budget_s: float) -> None:
+    """Wait, within one ``budget_s`` for all of them, until every reader of each publisher
+    has acknowledged its samples."""
+    from rclpy.duration import Duration
+
+    deadline = time.monotonic() + budget_s
+    for publisher in publishers:
+        left = deadline - time.monotonic()
+        if left <= 0.0:
+            return
+        publisher.wait_for_all_acked(Duration(seconds=left))
+
+
+def end_when_plant_gone(node: Node, done: Future) -> None:
+    """Announce ``node``'s liveliness and complete ``done`` with ERROR (exit status
+    EXIT_RUN_FAILED) when the plant's process is gone, saying so on stderr."""
+
+    def on_gone(name: str, why: str) -> None:
+        if not done.done():
+            print(f"{node.get_name()}: error: {name} {why} before the end of the run",
+                  file=sys.stderr, flush=True)
+            done.set_result(ERROR)
+            node.lost_participant = name
+
+    announce_and_watch(node, ("plant",), on_gone)
+
+
 def finish_with_plant(node: Node, done: Future) -> None:
     """Complete ``done`` when the plant reports the end of the run on /diagnostics."""
 
     def on_diagnostics(msg: DiagnosticArray) -> None:
         status = run_end_status(msg)
         if status is not None and not done.done():
+            node.run_end_values = {entry.key: entry.value for entry in status.values}
+            # the node whose loss ended the run: its readers will never acknowledge
+            node.lost_participant = node.run_end_values.get(LOST_PARTICIPANT)
             done.set_result(status.level)
 
     node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, on_diagnostics,

@@ -30,14 +30,19 @@ from pkm_ros.core.robots import load_robot
 from pkm_ros.core.robots.subset import RobotSubset
 from pkm_ros.core.types import Measurement, Reference
 from pkm_ros.nodes.common import (
+    ACK_BUDGET_AFTER_LOSS_S,
+    ACK_BUDGET_S,
     ERROR,
     Diagnostics,
     LoopPublisher,
     Recording,
     declare_experiment,
+    end_when_plant_gone,
     finish_with_plant,
     spin_node,
+    wait_for_acks,
 )
+from pkm_ros.nodes.parameters import at_least, declare, required
 
 
 def controller_spec(experiment: Experiment, name: str) -> ControllerSpec:
@@ -63,9 +68,9 @@ class ControllerNode(Node):
                  name: str | None = None, **kwargs: Any) -> None:
         super().__init__(name or (f"{scheme}_controller" if scheme else "controller"), **kwargs)
         experiment = declare_experiment(self)
-        spec = controller_spec(experiment, self.declare_parameter(
-            "controller_name", self.get_name()).value)
-        scheme = self.declare_parameter("scheme", scheme or spec.scheme).value
+        spec = controller_spec(experiment, declare(self, "controller_name", self.get_name(),
+                                                   required("a controller of the experiment")))
+        scheme = declare(self, "scheme", scheme or spec.scheme, required("a control scheme"))
         check_subset(spec)
         robot = load_robot(experiment.robot)
         self.robot = robot if spec.actuators is None else RobotSubset(robot, spec.actuators)
@@ -74,8 +79,8 @@ class ControllerNode(Node):
         config = self.scheme.config_from_mapping(gains, f"{scheme}.gains", self.robot)
         defaults = self.scheme.config_to_mapping(config)
         self._gain_keys = list(defaults)
-        for key, value in defaults.items():
-            self.declare_parameter(key, value)
+        for key, value in defaults.items():  # dynamically typed: the scheme's loader checks them
+            declare(self, key, value)
         config = self.scheme.config_from_mapping(self._gain_parameters(), scheme, self.robot)
         self.controller = self.scheme(self.robot, config, experiment.period_s)
         names = self.robot.actuator_names
@@ -122,6 +127,12 @@ class ControllerNode(Node):
                     lambda msg, i=i: self.on_wrench(i, msg), qos.LOOP)
             self._n_sensors = len(sensors)
         finish_with_plant(self, self.done)
+        end_when_plant_gone(self, self.done)
+        # Readers of the commands that must hear the first one (the plant, a recorder in
+        # another process): a VOLATILE reader gets only what is written after this writer
+        # matched it, and the writer's side of a match can lag the reader's.
+        self.min_command_subscribers = declare(self, "min_command_subscribers", 1, at_least(0))
+        self._first_command_timer: Any = None
 
     # -- gains as parameters ----------------------------------------------------------------------
     def _gain_parameters(self, changes: list[Parameter] | None = None) -> dict[str, Any]:
@@ -144,6 +155,23 @@ class ControllerNode(Node):
         return SetParametersResult(successful=True)
 
     # -- lockstep -------------------------------------------------------------------------------
+    def _command_readers_matched(self) -> bool:
+        """Whether the declared command readers have matched; until then retry every 10 ms."""
+        if self.command_pub.publisher.get_subscription_count() >= self.min_command_subscribers:
+            if self._first_command_timer is not None:
+                self.destroy_timer(self._first_command_timer)
+                self._first_command_timer = None
+            return True
+        if self._first_command_timer is None:
+            self._first_command_timer = self.create_timer(0.01, self._try_update)
+        return False
+
+    def finish_before_exit(self) -> None:
+        """Let readers acknowledge the last command and state before the process exits."""
+        wait_for_acks([p.publisher for p in (self.command_pub, self.state_pub) if p is not None],
+                      ACK_BUDGET_AFTER_LOSS_S if getattr(self, "lost_participant", None)
+                      else ACK_BUDGET_S)
+
     def on_state(self, msg: convert.JointState) -> None:
         """Queue the state; answer a re-published one from the cached command."""
         t_ns = convert.stamp_ns(msg.header.stamp)
@@ -188,6 +216,8 @@ class ControllerNode(Node):
     def _try_update(self) -> None:
         if self._pending is None or self._pending[0] not in self._references:
             return
+        if self._answered_ns < 0 and not self._command_readers_matched():
+            return
         tasks = self._task_references
         if tasks is not None and self._pending[0] not in tasks:
             return
@@ -226,14 +256,8 @@ def main(args: list[str] | None = None, scheme: str | None = None) -> int:
     return spin_node(lambda: ControllerNode(scheme), args)
 
 
-def computed_torque_main(args: list[str] | None = None) -> int:
-    """Entry point of ``ros2 run pkm_ros computed_torque_controller``."""
-    return main(args, "computed_torque")
-
-
-def pid_main(args: list[str] | None = None) -> int:
-    """Entry point of ``ros2 run pkm_ros pid_controller``."""
-    return main(args, "pid")
+# ``ros2 run pkm_ros <scheme>_controller``, one per scheme of the registry, is `main` with that
+# scheme: see pkm_ros.nodes.scheme_executables.
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ import time
 from typing import Any
 
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
-from rclpy.duration import Duration
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
@@ -25,22 +25,31 @@ from pkm_interfaces_py.channels import CONTRACT_VERSION
 from pkm_interfaces_py.task_pose import pose_holds
 from pkm_ros.core.command_pipeline import CommandAssembler, CommandPipeline
 from pkm_ros.core.errors import PkmError
+from pkm_ros.core.experiment import check_delay_steps
 from pkm_ros.core.plant.assembly import build_plant, force_sensor_frames
 from pkm_ros.core.robots import load_robot
 from pkm_ros.core.trajectories import build_trajectory
 from pkm_ros.nodes.common import (
+    ACK_BUDGET_AFTER_LOSS_S,
+    ACK_BUDGET_S,
     ERROR,
+    LOST_PARTICIPANT,
     OK,
     WARN,
     Diagnostics,
     LoopPublisher,
     Recording,
+    announce_and_watch,
     declare_experiment,
     spin_node,
     truth_channels,
+    wait_for_acks,
 )
+from pkm_ros.nodes.parameters import at_least, declare, node_names, positive
 
 OUTCOME_TAG = "pkm-plant-outcome "
+# [s] how long an exiting plant waits for its declared /diagnostics readers to match
+READERS_AT_EXIT_WAIT_S = 10.0
 
 
 class PlantNode(Node):
@@ -49,16 +58,16 @@ class PlantNode(Node):
     def __init__(self, recording: Recording | None = None, **kwargs: Any) -> None:
         super().__init__("plant", **kwargs)
         experiment = declare_experiment(self)
-        self.min_state_subscribers = self.declare_parameter("min_state_subscribers", 1).value
+        self.min_state_subscribers = declare(self, "min_state_subscribers", 1, at_least(0))
         # Readers of /diagnostics that must see "done" to finish (controller, trajectory,
         # recorder, a supervisor): waiting for them at start means none can miss the end.
-        self.min_diagnostics_subscribers = self.declare_parameter(
-            "min_diagnostics_subscribers", 0).value
-        self.clock_period_s = self.declare_parameter("clock_period_s", 0.001).value
-        self.resend_after_s = self.declare_parameter("resend_after_s", 0.5).value
-        self.command_timeout_s = self.declare_parameter("command_timeout_s", 30.0).value
-        delay = self.declare_parameter("command_delay_steps",
-                                       experiment.command_delay_steps).value
+        self.min_diagnostics_subscribers = declare(self, "min_diagnostics_subscribers", 0,
+                                                   at_least(0))
+        self.clock_period_s = declare(self, "clock_period_s", 0.001, at_least(0.0))
+        self.resend_after_s = declare(self, "resend_after_s", 0.5, positive)
+        self.command_timeout_s = declare(self, "command_timeout_s", 30.0, positive)
+        delay = declare(self, "command_delay_steps", experiment.command_delay_steps,
+                        check_delay_steps)
         self.robot = load_robot(experiment.robot)
         trajectory = build_trajectory(experiment.trajectory, self.robot)
         self.plant = build_plant(self.robot)
@@ -112,9 +121,30 @@ class PlantNode(Node):
             for i, (name, frame) in enumerate(force_sensor_frames(self.robot))]
         self.diagnostics = Diagnostics(self, recording)
         self._recording = recording
-        self.create_subscription(JointState, topics.command_topic(self.plant.command_kind),
-                                 self.on_command, qos.COMMAND_READER)
+        self.lost_participant: str | None = None
+        self.create_subscription(
+            JointState, topics.command_topic(self.plant.command_kind), self.on_command,
+            qos.COMMAND_READER, event_callbacks=SubscriptionEventCallbacks(
+                incompatible_qos=self.on_incompatible_command_publisher))
         self._watchdog = self.create_timer(0.01, self.on_watchdog)
+        # the other nodes of the graph, by name: one whose process is gone ends the run
+        participants = declare(self, "participants", [], node_names,
+                               "node names whose death ends the run")
+        announce_and_watch(self, tuple(participants), self.on_gone)
+
+    def on_incompatible_command_publisher(self, info: Any) -> None:
+        """A command publisher this plant cannot hear (e.g. BEST_EFFORT): refuse it at once
+        rather than time out waiting for its commands."""
+        if not self.done.done():
+            self.finish(ERROR, f"a command publisher's QoS is incompatible with the plant's "
+                               f"RELIABLE reader (policy {info.last_policy_kind.name}): publish "
+                               "commands RELIABLE (rclpy's default)")
+
+    def on_gone(self, name: str, why: str) -> None:
+        """A participant's process is gone: end the run with an error naming it."""
+        if not self.done.done():
+            self.lost_participant = name
+            self.finish(ERROR, f"t = {self.k * self.period_s:.6f} s: {name} {why}")
 
     # -- lockstep -------------------------------------------------------------------------------
     def on_watchdog(self) -> None:
@@ -222,6 +252,7 @@ class PlantNode(Node):
             "steps": str(self.k),
             "rejected_commands": str(self.rejected_commands),
             "max_loop_closure_gap_m": repr(float(self.plant.max_loop_closure_gap_m)),
+            **({LOST_PARTICIPANT: self.lost_participant} if self.lost_participant else {}),
             **self.plant.summary(),
         }, self.k * self.period_ns)
         self.outcome = (level, message, time.perf_counter() - self._wall_start)
@@ -235,14 +266,20 @@ class PlantNode(Node):
             level, message, wall = self.outcome
             print(OUTCOME_TAG + json.dumps({"ok": level == OK, "message": message,
                                             "steps": self.k, "wall_s": wall}), flush=True)
-        for publisher in (self.state_pub.publisher, self.actuators_pub.publisher,
-                          self.pose_pub.publisher, self.twist_pub.publisher,
-                          self.clock_pub.publisher, self.diagnostics.publisher,
-                          *(channel[1].publisher for channel in self._truth_channels),
-                          *(channel[1].publisher for channel in self._wrench_channels),
-                          *(() if self._task_channel is None else
-                            (self._task_channel[0].publisher,))):
-            publisher.wait_for_all_acked(Duration(seconds=5.0))
+        # A run that ended before it started (a refused publisher) may end before its readers
+        # matched: the end status is TRANSIENT_LOCAL, so they still get it once they do.
+        deadline = time.monotonic() + READERS_AT_EXIT_WAIT_S
+        while self.diagnostics.publisher.get_subscription_count() < \
+                self.min_diagnostics_subscribers and time.monotonic() < deadline:
+            time.sleep(0.01)
+        wait_for_acks((self.diagnostics.publisher, self.state_pub.publisher,
+                       self.actuators_pub.publisher, self.pose_pub.publisher,
+                       self.twist_pub.publisher, self.clock_pub.publisher,
+                       *(channel[1].publisher for channel in self._truth_channels),
+                       *(channel[1].publisher for channel in self._wrench_channels),
+                       *(() if self._task_channel is None else
+                         (self._task_channel[0].publisher,))),
+                      ACK_BUDGET_AFTER_LOSS_S if self.lost_participant else ACK_BUDGET_S)
 
 
 def main(args: list[str] | None = None) -> int:

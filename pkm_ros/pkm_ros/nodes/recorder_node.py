@@ -1,16 +1,24 @@
 """Recorder node: streams every loop topic into a rosbag2 v9 bag (MCAP by default).
 
 Subscriptions are ``raw=True``: the CDR bytes off the wire go to the bag unchanged (no
-deserialize/serialize, and bytes rosbags and ROS both decode). In the composed layout the
-recorder subscribes to nothing but /diagnostics: the loop publishers of its process hand it
-the bytes they publish (``in_process``, see `pkm_ros.nodes.common.LoopPublisher`), which saves
-a DDS delivery and a callback per message. Either way the bytes go through
+deserialize/serialize, and bytes rosbags and ROS both decode). Each topic is subscribed once
+it has a publisher, with a QoS compatible with all of them (`pkm_interfaces_py.qos.
+reader_compatible_with`; commands and /diagnostics VOLATILE, subscribed at once); a publisher
+it still cannot match is an error of the recording (``errors``, exit status 4). In the
+composed layout the loop publishers of its process hand it the bytes they publish
+(``in_process``, see `pkm_ros.nodes.common.LoopPublisher`), which saves a DDS delivery and a
+callback per message; only topics with a publisher outside the process are subscribed. A
+message identical to one already written at its stamp is written once (`_deduplicated`).
+Either way the bytes go through
 `pkm_ros.bags` (one preallocated chunk buffer, nothing accumulated per message).
 Every loop message starts with a stamp (header or Clock), so a message's bag time is its
 sim-time stamp and a bag's time axis is identical across layouts.
 
 The bag stores custom data ``pkm/experiment`` (the experiment file), ``pkm/robot`` and
-``pkm/experiment_yaml`` (the experiment as run, gains inlined: a bag is self-contained).
+``pkm/experiment_yaml`` (the experiment as run, gains inlined: a bag is self-contained), and
+at close ``pkm/command_publishers`` (the nodes that published commands) and, if any,
+``pkm/recording_errors`` (what the bag misses: an unmatched publisher, commands for fewer
+steps than the run had, the plant gone).
 
 Crash safety: the open MCAP chunk is closed and handed to the OS when it reaches
 ``chunk_size_bytes`` and at least every ``flush_period_s`` of wall time, so a SIGKILL costs at
@@ -25,7 +33,6 @@ import importlib
 import sys
 import time
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -38,16 +45,30 @@ from pkm_interfaces_py.task_pose import pose_holds
 from pkm_ros.bags import open_bag
 from pkm_ros.bags.contents import experiment_custom_data
 from pkm_ros.bags.metadata import DEFAULT_CHUNK_SIZE
+from pkm_ros.core.config import BAG_COMPRESSIONS, BAG_STORAGES, check_new_directory, one_of
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.plant.assembly import build_plant, force_sensor_frames
 from pkm_ros.core.robots import load_robot
-from pkm_ros.nodes.common import declare_experiment, finish_with_plant, spin_node, truth_channels
+from pkm_ros.nodes.common import (
+    ERROR,
+    EXIT_RUN_FAILED,
+    OK,
+    announce_and_watch,
+    declare_experiment,
+    finish_with_plant,
+    spin_node,
+    truth_channels,
+)
+from pkm_ros.nodes.parameters import at_least, declare
+from pkm_ros.nodes.parameters import chunk_size as check_chunk_size
 
 __all__ = ["COMMAND_PUBLISHERS", "RECORDING_ERRORS", "RecorderNode", "main", "message_class"]
 
 COMMAND_PUBLISHERS = "pkm/command_publishers"
 RECORDING_ERRORS = "pkm/recording_errors"
 UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+# [s] how long the declared publishers must have matched before the run may start
+GATE_SETTLE_S = 0.2
 # Exit status of a recorder whose bag misses messages (an incompatible publisher).
 EXIT_RECORDING_FAILED = 4
 
@@ -88,42 +109,30 @@ class RecorderNode(Node):
     Args:
         in_process: Record what this process's loop publishers hand to ``sink`` (the composed
             layout: the nodes are created with this recorder as their ``recording``) instead of
-            subscribing to the loop topics over DDS. Messages other processes publish on the
-            loop topics are then not recorded.
+            subscribing to the loop topics over DDS. A topic that also has a publisher
+            outside the process (a user's controller) is recorded over DDS instead.
         **kwargs: Passed to rclpy's Node (context, parameter_overrides, ...).
     """
 
     def __init__(self, in_process: bool = False, **kwargs: Any) -> None:
         super().__init__("recorder", **kwargs)
+        # every parameter is checked here, before open_bag creates anything on disk
         experiment = declare_experiment(self)
-        bag = self.declare_parameter("bag_path", "").value
-        storage = self.declare_parameter("storage", "mcap").value
-        compression = self.declare_parameter("compression", "none").value
-        self.quiet_s = self.declare_parameter("quiet_s", 0.3).value
-        self.flush_period_s = self.declare_parameter("flush_period_s", 1.0).value
-        chunk_size = self.declare_parameter("chunk_size_bytes", DEFAULT_CHUNK_SIZE).value
-        wait_for_peers = self.declare_parameter("wait_for_loop_publishers", True).value
-        if not bag:
-            raise ConfigError("recorder: parameter 'bag_path' is required")
-        if storage not in ("mcap", "sqlite3"):
-            raise ConfigError(f"recorder.storage: expected 'mcap' or 'sqlite3', got {storage!r}")
-        if compression not in ("none", "zstd"):
-            raise ConfigError(
-                f"recorder.compression: expected 'none' or 'zstd', got {compression!r}")
-        self.path = Path(bag)
-        if self.path.exists():
-            raise ConfigError(f"recorder: bag path {self.path} already exists")
+        self.path = declare(self, "bag_path", "", check_new_directory)
+        storage = declare(self, "storage", "mcap", lambda v: one_of(v, BAG_STORAGES))
+        compression = declare(self, "compression", "none", lambda v: one_of(v, BAG_COMPRESSIONS))
+        self.quiet_s = declare(self, "quiet_s", 0.3, at_least(0.0))
+        self.flush_period_s = declare(self, "flush_period_s", 1.0, at_least(0.0))
+        chunk_size = declare(self, "chunk_size_bytes", DEFAULT_CHUNK_SIZE, check_chunk_size)
+        wait_for_peers = declare(self, "wait_for_loop_publishers", True)
+        # Declared participants: the recorder starts recording the encoder state (and so lets
+        # the plant start) only once this many command publishers have matched it.
+        self.command_publishers = declare(self, "command_publishers", 1, at_least(0))
         robot = load_robot(experiment.robot)
         self.writer = open_bag(self.path, storage, compression,
                                experiment_custom_data(experiment, robot.name), int(chunk_size))
         self.closed = False
         self.in_process = in_process
-        # Declared participants: the recorder starts recording the encoder state (and so lets
-        # the plant start) only once this many command publishers have matched it.
-        self.command_publishers = int(self.declare_parameter("command_publishers", 1).value)
-        if self.command_publishers < 0:
-            raise ConfigError("recorder: parameter 'command_publishers' must be >= 0, "
-                              f"got {self.command_publishers}")
         self.errors: list[str] = []
         self._writers: dict[str, Callable[[bytes], None]] = {}
         self._local_publishers: dict[str, int] = {}
@@ -141,11 +150,15 @@ class RecorderNode(Node):
             self._writers[topic] = write if topic == topics.DIAGNOSTICS else _deduplicated(write)
             self._types[topic] = msgtype
         self.command_topic = topics.command_topic(robot.command_kind)
+        self.command_stamps = 0  # distinct stamps among the recorded commands
+        self._writers[self.command_topic] = self._counting_stamps(
+            self._writers[self.command_topic])
         self._gate = ((self.command_topic, self.command_publishers),
                       (topics.REFERENCE_JOINT, 1), (topics.DIAGNOSTICS, 1)) \
             if wait_for_peers else ()
         self.run_ended = Future()
         finish_with_plant(self, self.run_ended)
+        announce_and_watch(self, ("plant",), self.on_gone)
         self.done = Future()
         now = time.monotonic()
         self._seen = 0
@@ -153,6 +166,7 @@ class RecorderNode(Node):
         self._flushed_count = 0
         self._last_flush = now
         self._command_nodes: set[str] = set()
+        self._matched_since: float | None = None
         self.create_timer(0.01, self.on_discovery)
         self.create_timer(0.05, self.on_timer)
 
@@ -167,8 +181,16 @@ class RecorderNode(Node):
             if topic in self._bag_subscriptions or (topic == topics.ENCODER_STATE and
                                                 not self.in_process and not self.ready()):
                 continue
+            local = self._local_publishers.get(topic, 0)
+            if topic in (self.command_topic, topics.DIAGNOSTICS) and local == 0:
+                # VOLATILE whatever the publishers: subscribe before they exist, so that a
+                # late publisher discovers this reader as early as the plant's (a reader
+                # created on discovering the writer is matched by the writer only later,
+                # and a volatile writer sends nothing to a reader it has not matched)
+                self._subscribe(topic, [])
+                continue
             infos = self.get_publishers_info_by_topic(topic)
-            if len(infos) > self._local_publishers.get(topic, 0):
+            if len(infos) > local:
                 self._subscribe(topic, [info.qos_profile for info in infos])
         for info in self.get_publishers_info_by_topic(self.command_topic):
             if info.node_name != UNKNOWN_NODE:  # DDS knows the endpoint before its node name
@@ -192,19 +214,56 @@ class RecorderNode(Node):
             message_class(self._types[topic]), topic, self._writers[topic], profile, raw=True,
             event_callbacks=callbacks)
 
+    def _counting_stamps(self, write: Callable[[bytes], None]) -> Callable[[bytes], None]:
+        last = [b""]
+
+        def write_counting(data: bytes) -> None:
+            if data[4:12] != last[0]:
+                last[0] = data[4:12]
+                self.command_stamps += 1
+            write(data)
+
+        return write_counting
+
+    def _check_commands_complete(self) -> None:
+        """A run that ended OK has a command for each of its steps: fewer in the bag means
+        the recorder missed some (a publisher it matched too late)."""
+        values = getattr(self, "run_end_values", {})
+        if not self._gate or not self.run_ended.done() or self.run_ended.result() != OK or \
+                "steps" not in values:
+            return
+        steps = int(values["steps"])
+        if self.command_stamps < steps:
+            self._fail(f"{self.command_topic}: the bag holds commands for {self.command_stamps}"
+                       f" of the run's {steps} steps")
+
+    def on_gone(self, name: str, why: str) -> None:
+        """The plant's process is gone: the bag ends here, incomplete."""
+        if not self.run_ended.done():
+            self._fail(f"{name} {why} before the end of the run; the bag ends here")
+            self.run_ended.set_result(ERROR)
+
     def _fail(self, error: str) -> None:
         if error not in self.errors:
             self.errors.append(error)
 
     def ready(self) -> bool:
-        """Every declared loop publisher (the gate: commands, references) is recorded."""
+        """Every declared loop publisher (the gate: commands, references) is recorded: matched
+        for ``GATE_SETTLE_S`` (the publisher's side of the match lags this reader's, and a
+        VOLATILE publisher sends nothing to a reader it has not matched yet)."""
         for topic, needed in self._gate:
             subscription = self._bag_subscriptions.get(topic)
             matched = subscription.get_publisher_count() if subscription is not None else \
                 self._local_publishers.get(topic, 0)
             if matched < needed:
+                self._matched_since = None
                 return False
-        return True
+        if not self._gate or not self._bag_subscriptions:
+            return True  # nothing to settle: everything is handed over in this process
+        now = time.monotonic()
+        if self._matched_since is None:
+            self._matched_since = now
+        return now - self._matched_since >= GATE_SETTLE_S
 
     def sink(self, topic: str) -> Callable[[bytes], None]:
         """The bag writer of one loop topic for a publisher in this process (see
@@ -251,12 +310,13 @@ class RecorderNode(Node):
         errors (``pkm/recording_errors``), if any."""
         if not self.closed:
             self.closed = True
+            self._check_commands_complete()
             self.writer.custom_data[COMMAND_PUBLISHERS] = ",".join(sorted(self._command_nodes))
             if self.errors:
                 self.writer.custom_data[RECORDING_ERRORS] = "; ".join(self.errors)
             self.writer.close()
         if not self.done.done():
-            self.done.set_result(True)
+            self.done.set_result(self.run_ended.result() if self.run_ended.done() else OK)
 
 
 def main(args: list[str] | None = None) -> int:
@@ -269,7 +329,7 @@ def main(args: list[str] | None = None) -> int:
         return recorders[0]
 
     status = spin_node(create, args)
-    if status == 0 and recorders and recorders[0].errors:
+    if status in (0, EXIT_RUN_FAILED) and recorders and recorders[0].errors:
         print("recorder: error: " + "; ".join(recorders[0].errors), file=sys.stderr)
         return EXIT_RECORDING_FAILED
     return status

@@ -15,16 +15,20 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 
 from pkm_interfaces_py import cdr, convert, qos, topics
-from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.robots import load_robot
 from pkm_ros.core.trajectories import build_trajectory
 from pkm_ros.nodes.common import (
+    ACK_BUDGET_AFTER_LOSS_S,
+    ACK_BUDGET_S,
     LoopPublisher,
     Recording,
     declare_experiment,
+    end_when_plant_gone,
     finish_with_plant,
     spin_node,
+    wait_for_acks,
 )
+from pkm_ros.nodes.parameters import at_least, declare, positive
 
 
 class TrajectoryNode(Node):
@@ -33,10 +37,8 @@ class TrajectoryNode(Node):
     def __init__(self, recording: Recording | None = None, **kwargs: Any) -> None:
         super().__init__("trajectory", **kwargs)
         experiment = declare_experiment(self)
-        chunk_s = self.declare_parameter("chunk_duration_s", 0.05).value
-        self.lookahead_chunks = self.declare_parameter("lookahead_chunks", 2).value
-        if chunk_s <= 0.0 or self.lookahead_chunks < 1:
-            raise ConfigError("trajectory: chunk_duration_s must be > 0 and lookahead_chunks >= 1")
+        chunk_s = declare(self, "chunk_duration_s", 0.05, positive)
+        self.lookahead_chunks = declare(self, "lookahead_chunks", 2, at_least(1))
         self.robot = load_robot(experiment.robot)
         self.trajectory = build_trajectory(experiment.trajectory, self.robot)
         self.trajectory.validate(experiment.period_s, experiment.duration_s)
@@ -51,13 +53,11 @@ class TrajectoryNode(Node):
                                       qos.LOOP, recording)
         self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP)
         finish_with_plant(self, self.done)
+        end_when_plant_gone(self, self.done)
         # Declared readers of the joint reference (controllers, a recorder): the first chunks
         # wait for them, so a VOLATILE reader (a user's node with default QoS) misses nothing.
-        self.min_reference_subscribers = int(self.declare_parameter(
-            "min_reference_subscribers", 0).value)
-        if self.min_reference_subscribers < 0:
-            raise ConfigError("trajectory: parameter 'min_reference_subscribers' must be >= 0, "
-                              f"got {self.min_reference_subscribers}")
+        self.min_reference_subscribers = declare(self, "min_reference_subscribers", 0,
+                                                 at_least(0))
         self._start_timer = self.create_timer(0.005, self.on_start)
         self.on_start()
 
@@ -100,10 +100,9 @@ class TrajectoryNode(Node):
 
     def finish_before_exit(self) -> None:
         """Let readers acknowledge the chunks before the process exits."""
-        from rclpy.duration import Duration
-
-        for publisher in (self.joint_pub.publisher, self.task_pub.publisher):
-            publisher.wait_for_all_acked(Duration(seconds=5.0))
+        wait_for_acks((self.joint_pub.publisher, self.task_pub.publisher),
+                      ACK_BUDGET_AFTER_LOSS_S if getattr(self, "lost_participant", None)
+                      else ACK_BUDGET_S)
 
 
 def main(args: list[str] | None = None) -> int:

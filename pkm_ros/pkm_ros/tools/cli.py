@@ -1,6 +1,7 @@
 """``pkm``: run, benchmark and inspect experiments from the command line.
 
     pkm run EXPERIMENT [--layout composed|processes] [--rate HZ] [--duration S] [--bag DIR]
+        [--external-controller NODE]
                        [--storage mcap|sqlite3] [--compression none|zstd]
                        [--metrics-json PATH] [--plot PATH] [--gcode FILE.nc]
     pkm path FILE.nc --experiment EXPERIMENT [--plot PATH] [--json PATH]
@@ -10,8 +11,13 @@
     pkm report BAG [--metrics-json PATH] [--plot PATH]
     pkm regress BAG --controller SCHEME|external|NODE [--experiment EXPERIMENT]
 
-Errors in the input (unknown names, malformed YAML, unstable gains, unreachable targets)
-are reported as one line, before any node starts.
+Errors in the input (unknown names and keys, malformed YAML, unstable gains, unreachable
+targets, a rate above MAX_RATE_HZ, a run too large for the memory, an output path that cannot
+be written) are reported as one line, before any node starts or anything is written.
+
+Exit status: 0 done; 1 the run stopped on an error (a safety stop, ...); 2 refused input (one
+line on stderr); 130 interrupted; 141 stdout was closed by its reader (``pkm run ... | head``):
+the rest of the output is dropped, the command still completes and writes its files.
 """
 
 from __future__ import annotations
@@ -23,13 +29,76 @@ import os
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, TextIO
 
+from pkm_ros.core.config import (
+    BAG_COMPRESSIONS,
+    BAG_STORAGES,
+    InvalidValueError,
+    check_new_directory,
+    check_output_file,
+    check_plot_file,
+    make_parents,
+    named,
+    remove_empty,
+)
 from pkm_ros.core.errors import ConfigError, PkmError
 
 if TYPE_CHECKING:
     from pkm_ros.core.experiment import Experiment
+
+# the flag of each experiment field a command overrides (its errors name the flag)
+FLAGS = {"rate_hz": "--rate", "duration_s": "--duration"}
+# Exit status when stdout was closed by its reader: 128 + SIGPIPE (13), what a shell reports
+# for a command killed by SIGPIPE, so ``set -o pipefail`` scripts see a cut pipe as usual.
+EXIT_STDOUT_CLOSED = 141
+
+
+def _json_file(value: str | None, option: str) -> Path | None:
+    """A JSON output option, checked before anything runs (`check_output_file`)."""
+    return None if value is None else named(option, check_output_file, value, (".json",))
+
+
+def _plot_file(value: str | None, option: str = "--plot") -> Path | None:
+    """A figure output option: a format matplotlib writes (`check_plot_file`)."""
+    return None if value is None else named(option, check_plot_file, value)
+
+
+def _overridden(experiment: Experiment, rate_hz: float | None = None,
+                duration_s: float | None = None) -> Experiment:
+    """``experiment.with_overrides``, its errors naming the flags (``--rate``, ``--duration``)."""
+    try:
+        return experiment.with_overrides(rate_hz, duration_s)
+    except InvalidValueError as error:
+        flag = FLAGS.get(error.name or "")
+        if flag is None:
+            raise
+        raise error.named(flag) from None
+
+
+def _check_timing_flags(args: argparse.Namespace) -> None:
+    """``--rate`` and ``--duration``, by the rules the nodes apply to ``rate_hz`` and
+    ``duration_s`` (`check_rate_hz`, `check_duration_s`)."""
+    from pkm_ros.core.experiment import check_duration_s, check_rate_hz
+
+    if getattr(args, "rate", None) is not None:
+        named("--rate", check_rate_hz, args.rate)
+    if getattr(args, "duration", None) is not None:
+        named("--duration", check_duration_s, args.duration)
+
+
+@contextlib.contextmanager
+def _output_folders(*paths: Path | None) -> Iterator[None]:
+    """Create the missing folders of the (already checked) output ``paths``; remove those
+    still empty if the command then fails (nothing left behind by a refused input)."""
+    created = make_parents(paths)
+    try:
+        yield
+    except BaseException:
+        remove_empty(created)
+        raise
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -37,16 +106,25 @@ def _run(args: argparse.Namespace) -> int:
     from pkm_ros.tools.report import print_metrics
     from pkm_ros.tools.run import execute
 
+    metrics_json = _json_file(args.metrics_json, "--metrics-json")
+    plot = _plot_file(args.plot)
+    bag = named("--bag", check_new_directory, args.bag) if args.bag else None
+    if args.layout == "core" and bag is not None:
+        raise ConfigError("--bag: the core layout records no bag (use --layout composed or "
+                          "processes to write one)")
+    _check_timing_flags(args)
     experiment = load_experiment(args.experiment)
     with contextlib.ExitStack() as stack:
         if args.gcode:
             workdir = stack.enter_context(tempfile.TemporaryDirectory(prefix="pkm-gcode-"))
             experiment = _with_gcode(experiment, args.gcode, Path(workdir),
                                      keep_hold=args.duration is None)
-        experiment = experiment.with_overrides(args.rate, args.duration)
-        done = execute(experiment, args.layout, Path(args.bag) if args.bag else None,
-                       args.storage, args.compression)
-    print(f"{experiment.name}: {done.run.robot.name}, {experiment.scheme}, "
+        experiment = _overridden(experiment, args.rate, args.duration)
+        done = execute(experiment, args.layout, bag, args.storage, args.compression,
+                       tuple(args.external_controller))
+    external = ", ".join(args.external_controller)
+    driver = f"driven by {external}" if external else experiment.scheme
+    print(f"{experiment.name}: {done.run.robot.name}, {driver}, "
           f"{experiment.rate_hz:g} Hz, {args.layout} layout, {done.steps} steps in "
           f"{done.wall_s:.3f} s wall (real-time factor {done.real_time_factor:.2f})")
     if done.bag is not None:
@@ -55,9 +133,10 @@ def _run(args: argparse.Namespace) -> int:
         kept = f" (bag written so far: {done.bag})" if done.bag is not None else ""
         print(f"pkm: run stopped: {done.message}{kept}", file=sys.stderr)
         return 1
-    print_metrics(experiment, done.run.trajectory, done.record,
-                  Path(args.metrics_json) if args.metrics_json else None,
-                  Path(args.plot) if args.plot else None, "the run")
+    make_parents([metrics_json, plot])
+    print_metrics(experiment, done.run.trajectory, done.record, metrics_json, plot, "the run",
+                  paper_withheld=f"driven by {external}, not the experiment's "
+                                 f"{experiment.scheme}" if external else None)
     return 0
 
 
@@ -79,26 +158,7 @@ def _with_gcode(experiment: Experiment, file: str, workdir: Path, keep_hold: boo
     hold = max(experiment.duration_s - own_end, 0.0)
     print(f"--gcode {file}: the motion ends at t = {end:.6g} s; duration_s = {end + hold:.6g} s "
           f"(the experiment's {hold:.6g} s after the end of its program kept)")
-    return variant.with_overrides(duration_s=end + hold)
-
-
-def _output_path(value: str | None, option: str, suffix: str) -> Path | None:
-    """An output file option, checked before anything runs: ``suffix``, not a directory, and
-    in a directory that exists and is writable or can be created."""
-    if value is None:
-        return None
-    path = Path(value)
-    if path.suffix.lower() != suffix:
-        raise ConfigError(f"{option}: expected a {suffix} file, got {value}")
-    if path.is_dir():
-        raise ConfigError(f"{option}: {value} is a directory")
-    parent = path.absolute().parent
-    while not parent.exists():
-        parent = parent.parent
-    if not parent.is_dir() or not os.access(parent, os.W_OK):
-        raise ConfigError(f"{option}: cannot write {value} ({parent} is not a writable "
-                          "directory)")
-    return path
+    return _overridden(variant, duration_s=end + hold)
 
 
 def _path(args: argparse.Namespace) -> int:
@@ -107,8 +167,8 @@ def _path(args: argparse.Namespace) -> int:
     from pkm_ros.core.trajectories import build_trajectory
     from pkm_ros.core.trajectories.gcode import path_figure, path_summary, sample_path
 
-    plot = _output_path(args.plot, "--plot", ".png")
-    json_path = _output_path(args.json, "--json", ".json")
+    plot = _plot_file(args.plot)
+    json_path = _json_file(args.json, "--json")
     experiment = load_experiment(args.experiment)
     robot = load_robot(experiment.robot)
     trajectory = build_trajectory(gcode_trajectory(experiment, args.file), robot)
@@ -147,21 +207,33 @@ def _path(args: argparse.Namespace) -> int:
 
 
 def _compare(args: argparse.Namespace) -> int:
+    from pkm_ros.core.experiment import load_experiment
     from pkm_ros.tools.compare import compare
 
-    compare(args.experiments, args.layout, Path(args.json) if args.json else None,
-            Path(args.plot) if args.plot else None, args.duration)
+    json_path = _json_file(args.json, "--json")
+    plot = _plot_file(args.plot)
+    _check_timing_flags(args)
+    for name in args.experiments:  # every file checked before the first run
+        _overridden(load_experiment(name), duration_s=args.duration)
+    with _output_folders(json_path, plot):
+        compare(args.experiments, args.layout, json_path, plot, args.duration)
     return 0
 
 
 def _bench(args: argparse.Namespace) -> int:
+    from pkm_ros.core.experiment import check_rate_hz
     from pkm_ros.tools.bench import run_bench
 
-    results = run_bench(duration_s=args.duration,
-                        rates_hz=tuple(args.rates) if args.rates else None,
-                        only=tuple(args.only))
-    if args.json:
-        Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
+    json_path = _json_file(args.json, "--json")
+    _check_timing_flags(args)
+    for rate in args.rates or ():
+        named("--rates", check_rate_hz, rate)
+    with _output_folders(json_path):
+        results = run_bench(duration_s=args.duration,
+                            rates_hz=tuple(args.rates) if args.rates else None,
+                            only=tuple(args.only))
+        if json_path is not None:
+            json_path.write_text(json.dumps(results, indent=2) + "\n")
     return 0
 
 
@@ -174,8 +246,10 @@ def _replay(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     from pkm_ros.tools.report import report
 
-    return report(Path(args.bag), Path(args.metrics_json) if args.metrics_json else None,
-                  Path(args.plot) if args.plot else None)
+    metrics_json = _json_file(args.metrics_json, "--metrics-json")
+    plot = _plot_file(args.plot)
+    with _output_folders(metrics_json, plot):
+        return report(Path(args.bag), metrics_json, plot)
 
 
 def _regress(args: argparse.Namespace) -> int:
@@ -194,7 +268,8 @@ def _add_bag_commands(sub: argparse._SubParsersAction) -> None:
     report = sub.add_parser("report", help="metrics and figure of a recorded run, from its bag")
     report.add_argument("bag", help="bag directory")
     report.add_argument("--metrics-json", help="write the metrics as JSON here")
-    report.add_argument("--plot", help="write the paper-style figure (PNG) here")
+    report.add_argument("--plot", help="write the paper-style figure here (PNG, PDF, SVG, "
+                                       "... any format matplotlib writes)")
     report.set_defaults(handler=_report)
     regress = sub.add_parser("regress", help="drive a controller with a bag's states and "
                                              "compare its commands with the recorded ones")
@@ -210,16 +285,22 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("experiment", help="name in config/experiments or a YAML path")
     run.add_argument("--layout", choices=("composed", "processes", "core"), default="composed",
                      help="composed: one process; processes: one per node; core: no ROS")
-    run.add_argument("--rate", type=float, help="control rate [Hz] (default: the experiment's)")
+    run.add_argument("--rate", type=float, help="control rate [Hz], at most 1e5 (default: the "
+                                                "experiment's)")
     run.add_argument("--duration", type=float, help="simulated time [s]")
     run.add_argument("--bag", help="bag directory to write (default: runs/<name>-<time>/bag)")
-    run.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
-    run.add_argument("--compression", choices=("none", "zstd"), default="none")
+    run.add_argument("--storage", choices=BAG_STORAGES, default="mcap")
+    run.add_argument("--compression", choices=BAG_COMPRESSIONS, default="none")
     run.add_argument("--metrics-json", help="write the metrics as JSON here")
-    run.add_argument("--plot", help="write the paper-style figure (PNG) here")
+    run.add_argument("--plot", help="write the paper-style figure here (PNG, PDF, SVG, ... any "
+                                    "format matplotlib writes)")
     run.add_argument("--gcode", metavar="FILE.nc",
                      help="run this G-code program instead of the experiment's own (its "
                           "trajectory must be type gcode)")
+    run.add_argument("--external-controller", metavar="NODE", action="append", default=[],
+                     help="your controller node (repeat for several) drives the run instead "
+                          "of the experiment's; the graph waits for it (README: Bring your "
+                          "own controller)")
     run.set_defaults(handler=_run)
     path = sub.add_parser("path", help="resample a G-code program as an experiment would run "
                                        "it, without running a robot")
@@ -227,7 +308,7 @@ def build_parser() -> argparse.ArgumentParser:
     path.add_argument("--experiment", required=True,
                       help="experiment with trajectory type gcode (robot, axes, limits)")
     path.add_argument("--plot", help="write the path, speed, acceleration and jerk figure "
-                                     "(PNG) here")
+                                     "here (any format matplotlib writes)")
     path.add_argument("--json", help="write the summary and the G-code points as JSON here")
     path.set_defaults(handler=_path)
     comparison = sub.add_parser("compare", help="run experiments and compare their metrics")
@@ -236,7 +317,8 @@ def build_parser() -> argparse.ArgumentParser:
                             default="composed")
     comparison.add_argument("--duration", type=float, help="simulated time of each run [s]")
     comparison.add_argument("--json", help="write {experiment: metrics} as JSON here")
-    comparison.add_argument("--plot", help="write the comparison figure (PNG) here")
+    comparison.add_argument("--plot", help="write the comparison figure here (any format "
+                                           "matplotlib writes)")
     comparison.set_defaults(handler=_compare)
     bench = sub.add_parser("bench", help="steps/s and real-time factor of each layout")
     bench.add_argument("--json", help="write the figures as JSON here")
@@ -249,18 +331,72 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class PipeSafeStdout:
+    """sys.stdout while a command runs. Once its reader has gone (``pkm run ... | head -1``:
+    BrokenPipeError), further output is dropped instead of raising, so that the command still
+    completes and writes its files (``--metrics-json``); the stream's descriptor is pointed at
+    /dev/null (the Python documentation's recipe for SIGPIPE) so that the interpreter's flush
+    at exit fails no more.
+
+    Attributes:
+        reader_gone: The reader closed the pipe.
+    """
+
+    def __init__(self, stream: TextIO) -> None:
+        self._stream = stream
+        self.reader_gone = False
+
+    def write(self, text: str) -> int:
+        """Write ``text`` (dropped once the reader has gone)."""
+        if not self.reader_gone:
+            try:
+                return self._stream.write(text)
+            except BrokenPipeError:
+                self._drop()
+        return len(text)
+
+    def flush(self) -> None:
+        """Flush (nothing once the reader has gone)."""
+        if not self.reader_gone:
+            try:
+                self._stream.flush()
+            except BrokenPipeError:
+                self._drop()
+
+    def _drop(self) -> None:
+        self.reader_gone = True
+        with contextlib.suppress(AttributeError, OSError, ValueError):
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, self._stream.fileno())
+            os.close(devnull)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``pkm``."""
+    """Entry point of ``pkm`` (exit statuses in the module docstring)."""
     args = build_parser().parse_args(argv)
     start = time.perf_counter()
+    stream = sys.stdout
+    guard = PipeSafeStdout(stream) if stream is not None else None
+    if guard is not None:
+        sys.stdout = guard  # type: ignore[assignment]
     try:
-        return args.handler(args)
+        status = args.handler(args)
     except PkmError as error:
         print(f"pkm: error: {error}", file=sys.stderr)
-        return 2
+        status = 2
     except KeyboardInterrupt:
         print(f"pkm: interrupted after {time.perf_counter() - start:.1f} s", file=sys.stderr)
-        return 130
+        status = 130
+    finally:
+        if guard is not None:
+            guard.flush()
+            sys.stdout = stream
+    if guard is not None and guard.reader_gone and status == 0:
+        return EXIT_STDOUT_CLOSED
+    return status
 
 
 

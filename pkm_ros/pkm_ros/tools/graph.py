@@ -73,10 +73,14 @@ def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mc
         "plant": {**common,
                   "min_state_subscribers": n_controllers + (
                       recorder if recorder_subscribes else 0),
-                  "min_diagnostics_subscribers": len(specs) + 1 + recorder},
+                  "min_diagnostics_subscribers": len(specs) + 1 + recorder,
+                  "participants": [*(spec.name for spec in specs), *external_controllers,
+                                   "trajectory",
+                                   *(("recorder",) if bag is not None else ())]},
         "trajectory": {**common, "min_reference_subscribers": n_controllers + (
             recorder if recorder_subscribes else 0)},
-        **{spec.name: {**common, "controller_name": spec.name, "scheme": spec.scheme}
+        **{spec.name: {**common, "controller_name": spec.name, "scheme": spec.scheme,
+                       "min_command_subscribers": 1 + (recorder if recorder_subscribes else 0)}
            for spec in specs},
     }
     if bag is not None:
@@ -166,10 +170,7 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
         for name in ("recorder", *controllers, "trajectory", "plant"):
             if name not in params:
                 continue
-            module = _NODE_MODULES["controller" if name in controllers else name]
-            command = [sys.executable, "-m", module, "--ros-args", "-r", f"__node:={name}"]
-            for key, value in params[name].items():
-                command += ["-p", f"{key}:={_ros_arg(value)}"]
+            command = node_command(name, params[name], name in controllers)
             # a file, not a pipe: a node printing more than a pipe holds never blocks
             outputs[name] = files.enter_context(tempfile.TemporaryFile())  # noqa: SIM115
             processes[name] = subprocess.Popen(command, stdout=outputs[name],
@@ -193,6 +194,8 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
         if failed:
             reason = "; ".join(_exit_reason(n, processes[n].returncode, logs[n], n in overdue)
                                for n in failed)
+            if outcome and not outcome["ok"] and "plant" not in failed:
+                reason = f"plant: {outcome['message']}; {reason}"  # the cause, first
             return GraphResult(False, reason, outcome.get("wall_s", float("nan")),
                                outcome.get("steps", -1))
         if not outcome:
@@ -207,6 +210,15 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
 # once the plant has (they only flush and acknowledge) [s].
 SUPERVISOR_PERIOD_S = 0.05
 EXIT_GRACE_S = 30.0
+
+
+def node_command(name: str, params: dict[str, Any], controller: bool) -> list[str]:
+    """The command line that runs one node of the graph in its own process."""
+    module = _NODE_MODULES["controller" if controller else name]
+    command = [sys.executable, "-m", module, "--ros-args", "-r", f"__node:={name}"]
+    for key, value in params.items():
+        command += ["-p", f"{key}:={_ros_arg(value)}"]
+    return command
 
 
 def _supervise(processes: dict[str, subprocess.Popen[bytes]], timeout_s: float) -> list[str]:

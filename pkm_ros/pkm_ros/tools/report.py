@@ -1,9 +1,18 @@
-"""Text tables of a run's metrics beside the paper's figures."""
+"""Text tables of a run's metrics beside the paper's figures, and ``pkm report``.
+
+``pkm report BAG`` also says which node(s) published the commands that drove the run (the
+recorder's custom data ``pkm/command_publishers``) and how many commands the plant rejected,
+with the last reason. The paper's figures are printed only for a complete run of the
+experiment's own controller node(s) (a variant with another trajectory or gains has no
+paper figures unless it inherits them: see ``core.experiment``).
+"""
 
 from __future__ import annotations
 
 import json
 import math
+import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -12,6 +21,17 @@ if TYPE_CHECKING:
     from pkm_ros.core.metrics import WindowMetrics
     from pkm_ros.core.record import RunRecord
     from pkm_ros.core.trajectories.base import ReferenceTrajectory
+
+
+# Custom data the recorder writes at close: the command publishers' node names, comma-separated
+# (nodes.recorder_node.COMMAND_PUBLISHERS; not imported: report runs without rclpy). The bare
+# key is read too.
+COMMAND_PUBLISHERS = "pkm/command_publishers"
+_COMMAND_PUBLISHERS_KEYS = (COMMAND_PUBLISHERS, "command_publishers")
+_REJECTION = re.compile(r"command at t = (?P<t>\S+) s rejected: (?P<reason>.*); holding the "
+                        r"last safe command", re.DOTALL)
+PLANT_STATUS = "plant"  # the plant's /diagnostics status name
+WARN = 1
 
 
 def _fmt(value: Any) -> str:
@@ -76,12 +96,15 @@ def coverage_lines(result: WindowMetrics, kind: str, what: str = "the bag") -> l
 
 
 def print_metrics(experiment: Experiment, trajectory: ReferenceTrajectory, record: RunRecord,
-                  metrics_json: Path | None, plot: Path | None, what: str) -> None:
+                  metrics_json: Path | None, plot: Path | None, what: str,
+                  paper_withheld: str | None = None) -> None:
     """Print the run's metrics (beside the paper's for a complete run; for a partial one, the
     window it covers and why the missing metrics are missing); write the JSON and figure.
 
     Args:
         what: What the record is, for the partial notice ("the bag", "the run").
+        paper_withheld: Why the paper's figures do not apply to this run (not the
+            experiment's own controller); None: they apply.
     """
     from pkm_ros.core.metrics import experiment_plot, metric_set, window_metrics
 
@@ -97,6 +120,9 @@ def print_metrics(experiment: Experiment, trajectory: ReferenceTrajectory, recor
         metrics = {**metrics, "partial": {
             "recorded_s": list(result.recorded_s), "duration_s": result.duration_s,
             "needed_s": list(result.needed_s), "unavailable": result.unavailable}}
+    elif experiment.paper and paper_withheld is not None:
+        print(metrics_table(f"{experiment.name} (paper figures not shown: {paper_withheld})",
+                            metrics, None))
     elif experiment.paper:
         source = experiment.paper.get("source", "the paper")
         print(metrics_table(f"{experiment.name} (paper figures: {source})", metrics,
@@ -111,20 +137,145 @@ def print_metrics(experiment: Experiment, trajectory: ReferenceTrajectory, recor
         print(f"plot: {plot}")
 
 
+def command_publishers(data: dict[str, str]) -> tuple[str, ...] | None:
+    """The node names the recorder saw publishing commands (custom data
+    ``pkm/command_publishers``), or None for a bag recorded before it stored them.
+
+    A leading ``/`` (the root namespace) is dropped: ``/controller`` is ``controller``.
+    """
+    for key in _COMMAND_PUBLISHERS_KEYS:
+        value = data.get(key)
+        if value is not None:
+            names = (n.strip() for n in str(value).split(","))
+            return tuple(n[1:] if n.startswith("/") and n.count("/") == 1 else n
+                         for n in names if n)
+    return None
+
+
+def own_controllers(experiment: Experiment) -> tuple[str, ...]:
+    """The experiment's controller node names (``controller`` for a single controller)."""
+    return tuple(spec.name for spec in experiment.controller_specs())
+
+
+def controller_lines(experiment: Experiment, publishers: tuple[str, ...] | None
+                     ) -> tuple[str, str | None]:
+    """The ``controller:`` line of a report, and why the paper's figures do not apply to the
+    run (None when it was driven by the experiment's own controller node(s) alone).
+
+    Args:
+        experiment: The experiment the bag embeds.
+        publishers: The command publishers it recorded (`command_publishers`).
+    """
+    specs = experiment.controller_specs()
+    scheme = {spec.name: spec.scheme for spec in specs}
+    own = ", ".join(f"{spec.name} ({spec.scheme})" for spec in specs)
+    if publishers is None:
+        return ("controller: unknown (bag recorded before pkm stored the command publishers "
+                "in its custom data)",
+                "the bag does not record which controller drove the run")
+    if not publishers:
+        return ("controller: none (no node published commands while the bag was recorded)",
+                "no controller published commands")
+    if set(publishers) == set(scheme):
+        return (f"controller: {', '.join(f'{n} ({scheme[n]})' for n in publishers)}, the "
+                "experiment's own", None)
+    nodes = "node" if len(specs) == 1 else "nodes"
+    return (f"controller: {', '.join(publishers)}, not the experiment's own {own}",
+            f"the run was driven by {', '.join(publishers)}, not by the experiment's own "
+            f"controller {nodes} {', '.join(own_controllers(experiment))}")
+
+
+@dataclass(frozen=True)
+class Rejections:
+    """The plant's command rejections in a bag.
+
+    Attributes:
+        count: Commands rejected during the run (the end-of-run status; else the running
+            count of the last rejection warning; None if the bag holds neither).
+        final: ``count`` is the end-of-run figure.
+        last_t: Step time of the last rejection warning (its text) or None.
+        last_reason: Reason of the last rejection warning or None.
+    """
+
+    count: int | None
+    final: bool
+    last_t: str | None = None
+    last_reason: str | None = None
+
+
+def command_rejections(bag: Path, status: dict[str, str]) -> Rejections:
+    """How many commands the plant rejected and the last reason, from the bag's /diagnostics.
+
+    Args:
+        bag: Bag directory.
+        status: The plant's end-of-run status (`RunRecord.status`; {} if the run never ended).
+    """
+    from rosbags.typesys import Stores, get_typestore
+
+    from pkm_interfaces_py import topics
+    from pkm_ros.bags.reader import messages, open_reader
+
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    last_t = last_reason = running = None
+    reader = open_reader(bag)
+    try:
+        connections = [c for c in reader.connections if c.topic == topics.DIAGNOSTICS]
+        # (no connection: rosbags would read every topic)
+        for connection, _, raw in messages(reader, connections) if connections else ():
+            for entry in typestore.deserialize_cdr(raw, connection.msgtype).status:
+                level = entry.level[0] if isinstance(entry.level, bytes) else int(entry.level)
+                match = _REJECTION.fullmatch(entry.message)
+                if entry.name != PLANT_STATUS or level != WARN or match is None:
+                    continue
+                last_t, last_reason = match["t"], match["reason"]
+                values = {kv.key: kv.value for kv in entry.values}
+                running = values.get("rejected_commands", running)
+    finally:
+        reader.close()
+    final = status.get("rejected_commands")
+    count = final if final is not None else running
+    try:
+        number = int(count) if count is not None else None
+    except ValueError:
+        number = None
+    return Rejections(number, final is not None and number is not None, last_t, last_reason)
+
+
+def rejection_line(rejections: Rejections) -> str:
+    """The ``rejected commands:`` line of a report."""
+    if rejections.count is None:
+        return ("rejected commands: unknown (the bag holds no end-of-run status and no "
+                "rejection warning)")
+    line = f"rejected commands: {rejections.count}"
+    if not rejections.final:
+        line += " so far (the bag holds no end-of-run status)"
+    if rejections.last_reason is not None:
+        line += f"; last at t = {rejections.last_t} s: {rejections.last_reason}"
+    elif rejections.count:
+        line += " (the bag holds none of the plant's rejection warnings)"
+    return line
+
+
 def report(bag: Path, metrics_json: Path | None = None, plot: Path | None = None) -> int:
     """Metrics table (and optionally JSON and the figure) of a recorded run, from the bag alone.
+
+    It names the node(s) that published the commands (``controller: unknown`` for a bag
+    recorded before pkm stored them) and the commands the plant rejected, with the last
+    reason; the paper's figures are printed only for a run of the experiment's own
+    controller node(s).
 
     A bag that covers only part of the run (a short reference bag, a recorder killed and
     reindexed) gives the metrics its window supports, says which window it covers and which
     metrics it cannot give and why; its JSON then has a ``partial`` entry saying the same.
 
     Returns:
-        0, or 1 when the recorded run had stopped on an error.
+        0, or 1 when the recorded run had stopped on an error or its recorder reported
+        missing messages (custom data ``pkm/recording_errors``).
     """
     import tempfile
 
     from pkm_ros.bags.contents import bag_experiment
-    from pkm_ros.bags.reader import read_record
+    from pkm_ros.bags.reader import custom_data, read_record
     from pkm_ros.core.robots import load_robot
     from pkm_ros.core.trajectories import build_trajectory
 
@@ -133,13 +284,24 @@ def report(bag: Path, metrics_json: Path | None = None, plot: Path | None = None
     robot = load_robot(experiment.robot)
     trajectory = build_trajectory(experiment.trajectory, robot)
     record = read_record(Path(bag), robot.task_names, robot.command_kind)
-    print(f"{experiment.name}: {robot.name}, {experiment.scheme}, {experiment.rate_hz:g} Hz, "
+    data = custom_data(Path(bag))
+    publishers = command_publishers(data)
+    controller, paper_withheld = controller_lines(experiment, publishers)
+    driven = experiment.scheme if publishers is None or paper_withheld is None else \
+        f"driven by {', '.join(publishers) or 'no controller'} (not the experiment's " \
+        f"{experiment.scheme})"
+    print(f"{experiment.name}: {robot.name}, {driven}, {experiment.rate_hz:g} Hz, "
           f"{len(record.t_s) - 1} steps recorded (bag: {bag})")
+    print(controller)
+    print(rejection_line(command_rejections(Path(bag), record.status)))
+    recording_errors = data.get("pkm/recording_errors")
+    if recording_errors:
+        print(f"pkm: the bag misses messages: {recording_errors}")
     level = record.status.get("level")
     if level is None:
         print("pkm: the bag holds no end-of-run status (its recorder stopped before the run "
               "ended?)")
     elif level != "OK":
         print(f"pkm: the recorded run stopped: {record.status.get('message', 'no message')}")
-    print_metrics(experiment, trajectory, record, metrics_json, plot, "the bag")
-    return 1 if level not in (None, "OK") else 0
+    print_metrics(experiment, trajectory, record, metrics_json, plot, "the bag", paper_withheld)
+    return 1 if level not in (None, "OK") or recording_errors else 0

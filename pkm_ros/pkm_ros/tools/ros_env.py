@@ -24,7 +24,10 @@ _ORDER = random.SystemRandom()
 class DomainLease:
     """Holds an flock on one domain ID so concurrent runs on this machine never share one."""
 
-    def __init__(self) -> None:
+    def __init__(self, unset_domain: int | None = None) -> None:
+        """``unset_domain``: the domain to use when the user set none (instead of a free
+        private one), for a run that must meet nodes the user started themselves."""
+        self.unset_domain = unset_domain
         self.domain_id: int | None = None
         self._lock: IO[str] | None = None
         self._saved: dict[str, str | None] = {}
@@ -41,6 +44,10 @@ class DomainLease:
         user = os.environ.get("ROS_DOMAIN_ID")
         if user:
             self.domain_id = int(user)
+            return env
+        if self.unset_domain is not None:
+            self.domain_id = self.unset_domain
+            env["ROS_DOMAIN_ID"] = str(self.unset_domain)
             return env
         lock_dir = Path(tempfile.gettempdir())
         # Random order: the lock files only exclude runs that see this temp directory; other

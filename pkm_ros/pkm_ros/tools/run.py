@@ -9,8 +9,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from pkm_ros.core.config import check_new_directory, named, node_name
 from pkm_ros.core.errors import ConfigError, PkmError
-from pkm_ros.core.experiment import Experiment
+from pkm_ros.core.experiment import Experiment, check_run_fits
 from pkm_ros.core.record import RunRecord
 from pkm_ros.core.simulate import RunObjects, build_run, simulate
 from pkm_ros.tools.progress import Progress
@@ -55,17 +56,36 @@ def default_bag(experiment: Experiment) -> Path:
 
 
 def execute(experiment: Experiment, layout: str = "composed", bag: Path | None = None,
-            storage: str = "mcap", compression: str = "none") -> Execution:
+            storage: str = "mcap", compression: str = "none",
+            external_controllers: tuple[str, ...] = ()) -> Execution:
     """Validate, run and record ``experiment``; the ROS layouts always write a bag.
+
+    ``external_controllers`` names the user's controller nodes that drive the run instead of
+    the experiment's; the run then uses the user's ROS_DOMAIN_ID, or ROS's default 0, so that
+    nodes the user started can meet it.
 
     Raises:
         PkmError: An invalid experiment, an unknown layout, a bag asked of the core layout
-            (which records none) or a bag directory that exists, before anything is written.
+            (which records none), a run predicted to fill more than half of the available
+            memory (`check_run_fits`, in every layout) or a bag directory that exists or
+            cannot be created, before anything is written.
     """
+    if layout not in LAYOUTS:
+        raise PkmError(f"unknown layout '{layout}' (expected one of {', '.join(LAYOUTS)})")
     if layout == "core" and bag is not None:
         raise ConfigError("--bag: the core layout records no bag (use --layout composed or "
                           "processes to write one)")
+    if layout == "core" and external_controllers:
+        raise ConfigError("--external-controller: the core layout runs no ROS graph (use "
+                          "--layout composed or processes)")
+    for name in external_controllers:
+        named("--external-controller", node_name, name)
+    check_run_fits(experiment)  # before build_run, whose reference check is O(steps) too
     run = build_run(experiment)
+    check_run_fits(experiment, run.robot, run.plant, run.trajectory,  # and its trajectory
+                   sum(len(slot.controller.internal_state_names()) for slot in run.slots))
+    if layout != "core":
+        bag = named("--bag", check_new_directory, bag or default_bag(experiment))
     progress = Progress(experiment.name, experiment.n_steps, experiment.period_s)
     if layout == "core":
         start = time.perf_counter()
@@ -76,22 +96,19 @@ def execute(experiment: Experiment, layout: str = "composed", bag: Path | None =
         return Execution(run, record, ok, record.status.get("message", ""),
                          int(record.status.get("steps", len(record.t_s) - 1)), wall, None,
                          experiment.period_s)
-    if layout not in LAYOUTS:
-        raise PkmError(f"unknown layout '{layout}' (expected one of {', '.join(LAYOUTS)})")
     from pkm_ros.bags.reader import read_record
     from pkm_ros.tools.graph import run_composed, run_processes
     from pkm_ros.tools.ros_env import DomainLease
 
-    bag = bag or default_bag(experiment)
-    if bag.exists():
-        raise PkmError(f"--bag: {bag} already exists (choose a new directory)")
+    assert bag is not None
     bag.parent.mkdir(parents=True, exist_ok=True)
-    with DomainLease():
+    with DomainLease(unset_domain=0 if external_controllers else None):
         if layout == "composed":
             result = run_composed(experiment, bag, storage=storage, compression=compression,
-                                  progress=progress)
+                                  progress=progress, external_controllers=external_controllers)
         else:  # the plant runs in its own process: no progress line
-            result = run_processes(experiment, bag, storage=storage, compression=compression)
+            result = run_processes(experiment, bag, storage=storage, compression=compression,
+                                   external_controllers=external_controllers)
     progress.close()
     record = read_record(bag, run.robot.task_names, run.robot.command_kind)
     return Execution(run, record, result.ok, result.message, result.steps, result.wall_s, bag,

@@ -61,9 +61,10 @@ def test_gains_file_of_another_scheme_is_refused(write_experiment) -> None:
 
 
 def test_negative_rate_override_is_refused() -> None:
-    """A --rate of 0 is refused."""
-    with pytest.raises(ConfigError, match="--rate"):
+    """A rate override of 0 is refused naming the field, in words a caller can rename."""
+    with pytest.raises(ConfigError, match="rate_hz: must be > 0") as raised:
         load_experiment("planar_p2p_computed_torque").with_overrides(rate_hz=0.0)
+    assert str(raised.value.named("--rate")) == "--rate: must be > 0, got 0.0"
 
 
 def test_extending_experiment_overrides_only_what_it_sets(tmp_path: Path) -> None:

@@ -37,6 +37,16 @@ def load_scheme(scheme: str) -> type[Controller]:
     return controller
 
 
+def check_gain_keys(scheme: str, gains: dict[str, Any], where: str) -> None:
+    """Refuse a key of ``gains`` that scheme ``scheme`` does not read (its ``gain_keys``),
+    without building the controller: what an experiment's loader checks its gains with.
+
+    Raises:
+        ConfigError: An unknown scheme, or an unknown key with the closest known one.
+    """
+    load_scheme(scheme).check_gain_keys(gains, where)
+
+
 def build_controller(scheme: str, robot: Robot | RobotSubset, gains: dict[str, Any],
                      period_s: float) -> Controller:
     """Build a scheme's controller for ``robot`` (or the subset of it the controller owns)

@@ -56,6 +56,7 @@ from pkm_ros.core.config import number
 from pkm_ros.core.controllers.apd import parameter_vector
 from pkm_ros.core.controllers.base import gain, per_joint
 from pkm_ros.core.controllers.pd import (
+    PD_KEYS,
     JointErrorController,
     PdConfig,
     pd_config_from_mapping,
@@ -94,6 +95,8 @@ class AffpdController(JointErrorController[AffpdConfig]):
     """PD feedback plus the regressor feedforward on the desired trajectory, adapted online."""
 
     scheme = "affpd"
+    gain_keys = (*PD_KEYS, "initial_phi", "adaptation_gain", "phi_lower", "phi_upper",
+                 "adaptation_filter_hz")
     uses_task_reference = True  # FK guess / task-space regressor from the task reference
 
     def __init__(self, robot: Robot, config: AffpdConfig, period_s: float) -> None:
@@ -115,6 +118,7 @@ class AffpdController(JointErrorController[AffpdConfig]):
 
     @classmethod
     def config_from_mapping(cls, data: dict[str, Any], where: str, robot: Robot) -> AffpdConfig:
+        cls.check_gain_keys(data, where)
         initial = parameter_vector(data, "initial_phi", where, robot)
         adaptation = gain(data, "adaptation_gain", where, initial.size)
         m = initial.size

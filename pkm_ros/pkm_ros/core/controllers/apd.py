@@ -23,6 +23,7 @@ import numpy as np
 
 from pkm_ros.core.capabilities import HasPassivityTorque
 from pkm_ros.core.controllers.pd import (
+    PD_KEYS,
     JointErrorController,
     PdConfig,
     pd_config_from_mapping,
@@ -76,6 +77,7 @@ class ApdController(JointErrorController[ApdConfig]):
     """PD+ with the robot's paper model at the measured state (eq 9)."""
 
     scheme = "apd"
+    gain_keys = (*PD_KEYS, "model_phi")
     uses_task_reference = True  # FK guess / task-space regressor from the task reference
 
     def __init__(self, robot: Robot, config: ApdConfig, period_s: float) -> None:
@@ -86,6 +88,7 @@ class ApdController(JointErrorController[ApdConfig]):
 
     @classmethod
     def config_from_mapping(cls, data: dict[str, Any], where: str, robot: Robot) -> ApdConfig:
+        cls.check_gain_keys(data, where)
         return ApdConfig(pd=pd_config_from_mapping(data, where, robot.n_actuators),
                          model_phi=parameter_vector(data, "model_phi", where, robot))
 

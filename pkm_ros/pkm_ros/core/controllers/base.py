@@ -7,12 +7,13 @@ from typing import Any, ClassVar, Generic, TypeVar
 
 import numpy as np
 
-from pkm_ros.core.config import per_joint
+from pkm_ros.core.config import check_keys, per_joint
 from pkm_ros.core.errors import ConfigError, GainError, PkmError
 from pkm_ros.core.robots.base import Robot
 from pkm_ros.core.types import Measurement, Reference
 
 ConfigT = TypeVar("ConfigT")
+OUTPUT_LIMIT_KEYS = ("output_limit", "output_lower", "output_upper")  # `output_limits`
 
 
 class ControllerInputError(PkmError):
@@ -30,6 +31,8 @@ class Controller(ABC, Generic[ConfigT]):
             sensor's wrench of the step as well as the encoder state).
         drives_subsets: The law is meaningful on a subset of the actuators (built on a
             `RobotSubset`, e.g. joint-space PID); model-based laws on the whole robot are not.
+        gain_keys: Every key of the scheme's gains mapping (`config_from_mapping` refuses
+            others through `check_gain_keys`).
         robot: The robot, whose paper model the law may use.
         config: The typed gains in force.
         period_s: Nominal sample period Ts [s].
@@ -39,6 +42,7 @@ class Controller(ABC, Generic[ConfigT]):
     uses_task_reference: ClassVar[bool] = False
     uses_wrench: ClassVar[bool] = False
     drives_subsets: ClassVar[bool] = False
+    gain_keys: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, robot: Robot, config: ConfigT, period_s: float) -> None:
         if not np.isfinite(period_s) or period_s <= 0.0:
@@ -50,6 +54,11 @@ class Controller(ABC, Generic[ConfigT]):
         self._u = np.zeros(robot.n_actuators)
         self.set_config(config)
         self.reset()
+
+    @classmethod
+    def check_gain_keys(cls, data: dict[str, Any], where: str) -> None:
+        """Refuse a gains key the scheme does not know (`pkm_ros.core.config.check_keys`)."""
+        check_keys(data, cls.gain_keys, where)
 
     @classmethod
     @abstractmethod

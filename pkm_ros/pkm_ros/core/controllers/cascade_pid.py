@@ -37,6 +37,8 @@ from pkm_ros.core.robots.base import Robot
 from pkm_ros.core.types import Measurement, Reference
 
 GAIN_KEYS = ("kp1", "ki1", "kd1", "kp2", "ki2", "kd2", "kp3", "ki3", "kd3")
+# what cascade_config_fields reads
+CASCADE_KEYS = (*GAIN_KEYS, "current_limit_a", "voltage_limit_v", "speed_filter_tau_s")
 
 
 @dataclass(frozen=True)
@@ -164,6 +166,7 @@ class CascadePidController(Controller[CascadePidConfig]):
     """Position -> speed -> current -> voltage cascade per motor (seed 000 eq 47-49)."""
 
     scheme = "cascade_pid"
+    gain_keys = CASCADE_KEYS
 
     def __init__(self, robot: Robot, config: CascadePidConfig, period_s: float) -> None:
         n = robot.n_actuators
@@ -183,6 +186,7 @@ class CascadePidController(Controller[CascadePidConfig]):
     @classmethod
     def config_from_mapping(cls, data: dict[str, Any], where: str,
                             robot: Robot) -> CascadePidConfig:
+        cls.check_gain_keys(data, where)
         return CascadePidConfig(**cascade_config_fields(data, where, robot))
 
     @staticmethod

@@ -19,6 +19,7 @@ import numpy as np
 
 from pkm_ros.core.controllers.base import positive_gain
 from pkm_ros.core.controllers.cascade_pid import (
+    CASCADE_KEYS,
     CascadePidConfig,
     CascadePidController,
     cascade_config_fields,
@@ -45,6 +46,7 @@ class CascadePidLagController(CascadePidController):
     """`CascadePidController` with (1 + T1 s)/(1 + T2 s) on the speed reference (eq 50)."""
 
     scheme = "cascade_pid_lag"
+    gain_keys = (*CASCADE_KEYS, "t1_s", "t2_s")
     config: CascadePidLagConfig
 
     def __init__(self, robot: Robot, config: CascadePidLagConfig, period_s: float) -> None:
@@ -54,6 +56,7 @@ class CascadePidLagController(CascadePidController):
     @classmethod
     def config_from_mapping(cls, data: dict[str, Any], where: str,
                             robot: Robot) -> CascadePidLagConfig:
+        cls.check_gain_keys(data, where)
         values = cascade_config_fields(data, where, robot)
         for key in ("t1_s", "t2_s"):
             values[key] = positive_gain(data, key, where, robot.n_actuators,

@@ -55,6 +55,7 @@ class ComputedTorqueController(Controller[ComputedTorqueConfig]):
     """Joint-space PID computed torque with the robot's paper model M_p, C_p."""
 
     scheme = "computed_torque"
+    gain_keys = ("natural_frequency_rad_s", "damping_ratio", "ki")
 
     def __init__(self, robot: Robot, config: ComputedTorqueConfig, period_s: float) -> None:
         if not isinstance(robot, HasJointSpaceModel):
@@ -70,6 +71,7 @@ class ComputedTorqueController(Controller[ComputedTorqueConfig]):
     @classmethod
     def config_from_mapping(cls, data: dict[str, Any], where: str,
                             robot: Robot) -> ComputedTorqueConfig:
+        cls.check_gain_keys(data, where)
         config = ComputedTorqueConfig(
             natural_frequency_rad_s=number(data, "natural_frequency_rad_s", where, positive=True),
             damping_ratio=number(data, "damping_ratio", where, positive=True),

@@ -39,6 +39,7 @@ from scipy.linalg import expm
 
 from pkm_ros.core.controllers.base import ControllerInputError, positive_gain
 from pkm_ros.core.controllers.inverse_dynamics import (
+    INVERSE_DYNAMICS_KEYS,
     N_TASK,
     InverseDynamicsConfig,
     InverseDynamicsController,
@@ -107,6 +108,8 @@ class ImpedanceController(InverseDynamicsController):
     """Eq 9-11: the impedance filter on the measured wrench around the inverse dynamics."""
 
     scheme = "impedance"
+    gain_keys = (*INVERSE_DYNAMICS_KEYS, "stiffness", "damping", "compensate_wrench",
+                 "sensor_index")
     uses_task_reference = True
     uses_wrench = True
 
@@ -127,6 +130,7 @@ class ImpedanceController(InverseDynamicsController):
             GainError: A non-positive stiffness or damping entry (naming the key).
             ConfigError: Malformed flags.
         """
+        cls.check_gain_keys(data, where)
         motion_keys = {k: v for k, v in data.items()
                        if k not in ("stiffness", "damping", "compensate_wrench", "sensor_index")}
         motion = inverse_dynamics_config_from_mapping(motion_keys, where, robot)

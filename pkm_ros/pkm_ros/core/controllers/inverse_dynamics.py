@@ -38,6 +38,7 @@ import numpy as np
 
 from pkm_ros.core.config import number, per_joint
 from pkm_ros.core.controllers.base import (
+    OUTPUT_LIMIT_KEYS,
     Controller,
     ControllerInputError,
     limits_to_mapping,
@@ -124,6 +125,13 @@ class InverseDynamicsConfig:
     output_upper: np.ndarray
 
 
+# what inverse_dynamics_config_from_mapping reads
+INVERSE_DYNAMICS_KEYS = ("kp", "kd", "table_kp", "table_kd", "friction_velocity_band",
+                         "friction_scale", "friction_positive", "friction_negative",
+                         "friction_slope_positive", "friction_slope_negative",
+                         "friction_position_offset", *OUTPUT_LIMIT_KEYS)
+
+
 def inverse_dynamics_config_from_mapping(data: dict[str, Any], where: str,
                                          robot: Robot) -> InverseDynamicsConfig:
     """Typed, validated gains (keys as `InverseDynamicsController.config_to_mapping`); the
@@ -208,6 +216,7 @@ class InverseDynamicsController(Controller[InverseDynamicsConfig]):
     """Eq 2-8 in the H4's operational space, friction feed-forward, PD on the table."""
 
     scheme = "inverse_dynamics"
+    gain_keys = INVERSE_DYNAMICS_KEYS
     uses_task_reference = True
 
     def __init__(self, robot: Robot, config: InverseDynamicsConfig, period_s: float) -> None:
@@ -218,6 +227,7 @@ class InverseDynamicsController(Controller[InverseDynamicsConfig]):
     @classmethod
     def config_from_mapping(cls, data: dict[str, Any], where: str,
                             robot: Robot) -> InverseDynamicsConfig:
+        cls.check_gain_keys(data, where)
         return inverse_dynamics_config_from_mapping(data, where, robot)
 
     @staticmethod

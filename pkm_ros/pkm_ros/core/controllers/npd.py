@@ -20,6 +20,7 @@ import numpy as np
 
 from pkm_ros.core.controllers.base import gain
 from pkm_ros.core.controllers.pd import (
+    PD_KEYS,
     JointErrorController,
     PdConfig,
     pd_config_from_mapping,
@@ -65,6 +66,7 @@ class NpdController(JointErrorController[NpdConfig]):
     """Joint PD whose gains are the nonlinear functions of eq 8 of the error and its rate."""
 
     scheme = "npd"
+    gain_keys = (*PD_KEYS, "alpha1", "delta1", "alpha2", "delta2")
 
     def __init__(self, robot: Robot, config: NpdConfig, period_s: float) -> None:
         self._f = np.zeros(robot.n_actuators)
@@ -72,6 +74,7 @@ class NpdController(JointErrorController[NpdConfig]):
 
     @classmethod
     def config_from_mapping(cls, data: dict[str, Any], where: str, robot: Robot) -> NpdConfig:
+        cls.check_gain_keys(data, where)
         n = robot.n_actuators
         config = NpdConfig(
             pd=pd_config_from_mapping(data, where, n),

@@ -177,12 +177,14 @@ class OpenLoopController(Controller[OpenLoopConfig]):
     """
 
     scheme = "open_loop"
+    gain_keys = ("signal", *FLOAT_KEYS, "prbs_seed")
     drives_subsets = True  # one signal per actuator: any subset of them
     _laws: tuple[Callable[[float], float], ...]  # per actuator, set by set_config
 
     @classmethod
     def config_from_mapping(cls, data: dict[str, Any], where: str,
                             robot: Robot) -> OpenLoopConfig:
+        cls.check_gain_keys(data, where)
         n = robot.n_actuators
         kinds = _signal_kinds(data, where, n)
         for name, kind in zip(robot.actuator_names, kinds):

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from pkm_ros.core.controllers.base import (
+    OUTPUT_LIMIT_KEYS,
     ConfigT,
     Controller,
     ControllerInputError,
@@ -111,6 +112,9 @@ class PdConfig:
     output_upper: np.ndarray
 
 
+PD_KEYS = ("kp", "kd", *OUTPUT_LIMIT_KEYS)  # what pd_config_from_mapping reads
+
+
 def pd_config_from_mapping(data: dict[str, Any], where: str, n: int) -> PdConfig:
     """PdConfig from ``{kp, kd, output_limit | output_lower + output_upper}``."""
     lower, upper = output_limits(data, where, n)
@@ -131,9 +135,11 @@ class PdController(JointErrorController[PdConfig]):
     """Independent joint PD (eq 5) with optional output limits."""
 
     scheme = "pd"
+    gain_keys = PD_KEYS
 
     @classmethod
     def config_from_mapping(cls, data: dict[str, Any], where: str, robot: Robot) -> PdConfig:
+        cls.check_gain_keys(data, where)
         return pd_config_from_mapping(data, where, robot.n_actuators)
 
     @staticmethod

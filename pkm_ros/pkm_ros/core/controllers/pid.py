@@ -22,7 +22,13 @@ from typing import Any
 import numpy as np
 
 from pkm_ros.core.capabilities import HasInverseDynamics
-from pkm_ros.core.controllers.base import Controller, limits_to_mapping, output_limits, per_joint
+from pkm_ros.core.controllers.base import (
+    OUTPUT_LIMIT_KEYS,
+    Controller,
+    limits_to_mapping,
+    output_limits,
+    per_joint,
+)
 from pkm_ros.core.errors import ConfigError, GainError
 from pkm_ros.core.robots.base import Robot
 from pkm_ros.core.types import Measurement, Reference
@@ -55,6 +61,7 @@ class PidController(Controller[PidConfig]):
     """Independent joint PID with saturation and back-calculation anti-windup."""
 
     scheme = "pid"
+    gain_keys = ("kp", "ki", "kd", "k_awp", *OUTPUT_LIMIT_KEYS, "feedforward")
 
     def __init__(self, robot: Robot, config: PidConfig, period_s: float) -> None:
         n = robot.n_actuators
@@ -66,6 +73,7 @@ class PidController(Controller[PidConfig]):
 
     @classmethod
     def config_from_mapping(cls, data: dict[str, Any], where: str, robot: Robot) -> PidConfig:
+        cls.check_gain_keys(data, where)
         n = robot.n_actuators
         lower, upper = output_limits(data, where, n)
         feedforward = data.get("feedforward", False)

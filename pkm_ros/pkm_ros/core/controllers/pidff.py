@@ -42,6 +42,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from pkm_ros.core.controllers.base import (
+    OUTPUT_LIMIT_KEYS,
     Controller,
     ControllerInputError,
     limits_to_mapping,
@@ -142,6 +143,7 @@ class PidffController(Controller[PidffConfig]):
     """Regularised PID + computed feedforward (eq 35-46) on one or more redundancy groups."""
 
     scheme = "pidff"
+    gain_keys = ("kp", "ki", "kd", "k_awp", *OUTPUT_LIMIT_KEYS, "feedforward")
     uses_task_reference = True
     drives_subsets = True  # each redundancy group is regularised on its own (eq 46)
     regularised: ClassVar[bool] = True
@@ -161,12 +163,8 @@ class PidffController(Controller[PidffConfig]):
 
     @classmethod
     def config_from_mapping(cls, data: dict[str, Any], where: str, robot: Robot) -> PidffConfig:
+        cls.check_gain_keys(data, where)
         n = robot.n_actuators
-        known = ("kp", "ki", "kd", "k_awp", "output_limit", "output_lower", "output_upper",
-                 "feedforward")
-        unknown = sorted(set(data) - set(known))
-        if unknown:
-            raise ConfigError(f"{where}.{unknown[0]}: unknown gain (known: {', '.join(known)})")
         lower, upper = output_limits(data, where, n)
         feedforward = data.get("feedforward", True)
         if not isinstance(feedforward, bool):

@@ -25,12 +25,15 @@ from typing import Any
 
 import numpy as np
 
+from pkm_ros.core.config import check_keys
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.mechanism import Mechanism, MechanismSource
-from pkm_ros.core.plant.actuators import actuator_groups
+from pkm_ros.core.plant.actuators import ACTUATOR_TYPES, actuator_groups
 from pkm_ros.core.plant.closed_chain import IntegratorConfig
 from pkm_ros.core.plant.closed_chain_plant import ClosedChainPlant, PlantParts
-from pkm_ros.core.plant.environment import environment_from_mapping
+from pkm_ros.core.plant.contact import CONTACT_KEYS
+from pkm_ros.core.plant.dc_motor import _FIELDS as DC_MOTOR_FIELDS
+from pkm_ros.core.plant.environment import SOURCE_KEYS, environment_from_mapping
 from pkm_ros.core.plant.friction import LuGreFriction, friction_from_mapping
 from pkm_ros.core.plant.ratings import RatingsConfig, RatingsMonitor, ratings_from_mapping
 from pkm_ros.core.plant.sensors import (
@@ -41,20 +44,89 @@ from pkm_ros.core.plant.sensors import (
     encoder_from_mapping,
 )
 from pkm_ros.core.plant.transmission import CompliantTransmission, transmission_from_mapping
+from pkm_ros.core.plant.wrench_sensor import SENSOR_KEYS as WRENCH_SENSOR_KEYS
 from pkm_ros.core.plant.wrench_sensor import WrenchSensorConfig, wrench_sensor_from_mapping
 
 PLANT_KEYS = ("integrator", "actuators", "sensors", "friction", "transmission", "ratings",
               "environment")
 TRANSMISSION_KEYS = ("motor_inertia", "stiffness", "damping", "backlash", "encoder_on")
 SENSOR_KEYS = ("encoder", "drive_velocity", "drive_current", "force_torque")
+# what each part's reader takes (core/plant/*.py); `check_plant_keys` refuses anything else
+INTEGRATOR_KEYS = ("max_substep_s", "baumgarte_kp", "baumgarte_kd")
+ENCODER_KEYS = ("resolution", "periods", "interpolation", "noise_counts", "seed")
+DRIVE_SIGNAL_KEYS = ("resolution", "noise", "seed")
+RATINGS_KEYS = ("policy", "speed", "current", "voltage")
+ENVIRONMENT_KEYS = ("wrenches", "contacts")
+FRICTION_KEYS = ("coulomb", "static", "stribeck_velocity", "viscous", "bristle_stiffness",
+                 "bristle_damping", "coulomb_positive", "coulomb_negative",
+                 "coulomb_slope_positive", "coulomb_slope_negative", "coulomb_min",
+                 "coulomb_max", "static_excess", "coulomb_position_offset")
+DC_MOTOR_KEYS = (*(key for key, _ in DC_MOTOR_FIELDS), "efficiency")
+ACTUATOR_KEYS = {kind: ("type", "actuators", *(DC_MOTOR_KEYS if kind == "dc_motor_ball_screw"
+                                               else ("effort_limit",)))
+                 for kind in ACTUATOR_TYPES}
 EFFORT_UNITS = {"m": "N", "rad": "N*m"}
 SPEED_UNITS = {"m": "m/s", "rad": "rad/s"}
 
 
-def _known(data: dict[str, Any], keys: tuple[str, ...], where: str) -> None:
-    unknown = sorted(set(data) - set(keys))
-    if unknown:
-        raise ConfigError(f"{where}: unknown key '{unknown[0]}' (expected {', '.join(keys)})")
+def _groups(data: Any, where: str) -> list[tuple[dict[str, Any], str, bool]]:
+    """The mappings of a part given as one mapping or a list of groups: (mapping, where,
+    is a group); what is neither is left to the part's reader to refuse."""
+    if isinstance(data, dict):
+        return [(data, where, False)]
+    if isinstance(data, list):
+        return [(entry, f"{where}[{i}]", True) for i, entry in enumerate(data)
+                if isinstance(entry, dict)]
+    return []
+
+
+def _check_grouped(data: Any, keys: tuple[str, ...], where: str) -> None:
+    for entry, here, grouped in _groups(data, where):
+        check_keys(entry, (*keys, "actuators") if grouped else keys, here)
+
+
+def check_plant_keys(section: dict[str, Any], where: str) -> None:
+    """Refuse an unknown key anywhere in a robot's ``plant`` section (the parts, their
+    groups and entries), with the closest known key, before anything is built: what
+    `build_plant` and `pkm_ros.core.robots.load_robot` (naming the file) call.
+
+    Raises:
+        ConfigError: The first unknown key (`pkm_ros.core.config.check_keys`).
+    """
+    check_keys(section, PLANT_KEYS, where)
+    parts = {key: value for key, value in section.items() if value is not None}
+    if isinstance(parts.get("integrator"), dict):
+        check_keys(parts["integrator"], INTEGRATOR_KEYS, f"{where}.integrator")
+    for entry, here, _ in _groups(parts.get("actuators"), f"{where}.actuators"):
+        kind = entry.get("type")
+        if kind in ACTUATOR_KEYS:
+            check_keys(entry, ACTUATOR_KEYS[kind], here)
+    sensors = parts.get("sensors")
+    if isinstance(sensors, dict):
+        check_keys(sensors, SENSOR_KEYS, f"{where}.sensors")
+        _check_grouped(sensors.get("encoder"), ENCODER_KEYS, f"{where}.sensors.encoder")
+        for key in ("drive_velocity", "drive_current"):
+            if isinstance(sensors.get(key), dict):
+                check_keys(sensors[key], DRIVE_SIGNAL_KEYS, f"{where}.sensors.{key}")
+        for entry, here, _ in _groups(sensors.get("force_torque"),
+                                      f"{where}.sensors.force_torque"):
+            check_keys(entry, WRENCH_SENSOR_KEYS, here)
+    if isinstance(parts.get("friction"), dict):
+        check_keys(parts["friction"], FRICTION_KEYS, f"{where}.friction")
+    if isinstance(parts.get("transmission"), dict):
+        check_keys(parts["transmission"], TRANSMISSION_KEYS, f"{where}.transmission")
+    _check_grouped(parts.get("ratings"), RATINGS_KEYS, f"{where}.ratings")
+    environment = parts.get("environment")
+    if isinstance(environment, dict):
+        check_keys(environment, ENVIRONMENT_KEYS, f"{where}.environment")
+        for entry, here, _ in _groups(environment.get("wrenches"),
+                                      f"{where}.environment.wrenches"):
+            kind = entry.get("type")
+            if kind in SOURCE_KEYS:
+                check_keys(entry, ("frame", "axes", "type", *SOURCE_KEYS[kind]), here)
+        for entry, here, _ in _groups(environment.get("contacts"),
+                                      f"{where}.environment.contacts"):
+            check_keys(entry, CONTACT_KEYS, here)
 
 
 def _mapping(data: dict[str, Any], key: str, where: str) -> dict[str, Any]:
@@ -191,7 +263,6 @@ def build_parts(mechanism: Mechanism, section: dict[str, Any], where: str) -> Pl
     if "actuators" not in section:
         raise ConfigError(f"{where}.actuators: missing")
     sensors = _mapping(section, "sensors", where)
-    _known(sensors, SENSOR_KEYS, f"{where}.sensors")
     if "encoder" not in sensors:
         raise ConfigError(f"{where}.sensors.encoder: missing")
     parts = PlantParts(
@@ -217,7 +288,6 @@ def build_parts(mechanism: Mechanism, section: dict[str, Any], where: str) -> Pl
             SPEED_UNITS[unit], unit))
     if "transmission" in section:
         data = _mapping(section, "transmission", where)
-        _known(data, TRANSMISSION_KEYS, f"{where}.transmission")
         side = data.get("encoder_on", "motor")
         if side not in ("motor", "joint"):
             raise ConfigError(f"{where}.transmission.encoder_on: expected motor or joint, got "
@@ -241,11 +311,12 @@ def build_plant(robot: MechanismSource) -> ClosedChainPlant:
     """The robot's one plant: its mechanism assembled with the parts of its ``plant`` YAML.
 
     Raises:
-        ConfigError: A malformed or unknown part, or a part that does not fit the mechanism.
+        ConfigError: A malformed or unknown part, an unknown key (`check_plant_keys`), or a
+            part that does not fit the mechanism.
     """
     where = f"{robot.name}.plant"
     section = robot.plant_section
-    _known(section, PLANT_KEYS, where)
+    check_plant_keys(section, where)
     mechanism = robot.mechanism()
     integrator = IntegratorConfig.from_mapping(_mapping(section, "integrator", where),
                                                f"{where}.integrator")

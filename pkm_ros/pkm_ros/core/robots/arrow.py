@@ -63,7 +63,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from pkm_ros.core.config import physical, physical_per_joint, section
+from pkm_ros.core.config import check_keys, physical, physical_per_joint, section
 from pkm_ros.core.errors import ConfigError, WorkspaceError
 from pkm_ros.core.mechanism import Mechanism
 from pkm_ros.core.robots.base import Robot
@@ -192,10 +192,22 @@ class PlantOffsets:
         return np.array(self.slider_encoder_zero_m + self.turntable_encoder_zero_rad)
 
 
+# every key of the robot YAML's ``parameters`` (from_config reads each one)
+PARAMETER_KEYS = ("rail_spacing", "rail_y", "simple_point", "parallelogram_point", "r", "r_prime",
+                  "table_axis_y", "simple_arm_length", "parallelogram_arm_length",
+                  "simple_cart_mass", "parallelogram_cart_mass", "simple_arm_linear_mass",
+                  "parallelogram_arm_linear_mass", "platform_mass", "platform_inertia",
+                  "platform_com_x", "yoke_mass", "turntable_actuator_inertia",
+                  "turntable_total_inertia", "gravity", "slider_stroke", "y_range", "z_range",
+                  "theta_z_max", "theta_x_max")
+EXTRA_KEYS = ("plant_geometry_offsets",)  # top-level keys besides robots.ROBOT_KEYS
+
+
 def from_config(data: dict[str, Any], where: str = "arrow") -> Arrow:
     """Build the robot from its YAML mapping (``config/robots/arrow.yaml``)."""
     p = section(data, "parameters", where)
     w = f"{where}.parameters"
+    check_keys(p, PARAMETER_KEYS, w)
 
     def length(key: str, positive: bool = True) -> float:
         return physical(p, key, "m", w, positive=positive)
@@ -240,10 +252,8 @@ def from_config(data: dict[str, Any], where: str = "arrow") -> Arrow:
 def offsets_from_mapping(data: dict[str, Any], where: str) -> PlantOffsets:
     """PlantOffsets from ``{rail_y, rail_z, arm_length, slider_encoder_zero,
     turntable_encoder_zero}`` physical entries (each optional, default 0)."""
-    known = ("rail_y", "rail_z", "arm_length", "slider_encoder_zero", "turntable_encoder_zero")
-    unknown = sorted(set(data) - set(known))
-    if unknown:
-        raise ConfigError(f"{where}.{unknown[0]}: unknown offset (known: {', '.join(known)})")
+    check_keys(data, ("rail_y", "rail_z", "arm_length", "slider_encoder_zero",
+                      "turntable_encoder_zero"), where)
 
     def values(key: str, unit: str, n: int) -> tuple[float, ...]:
         return tuple(physical_per_joint(data, key, unit, where, n, minimum=None,

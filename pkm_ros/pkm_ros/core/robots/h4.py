@@ -60,7 +60,7 @@ from typing import Any
 
 import numpy as np
 
-from pkm_ros.core.config import physical, physical_per_joint, section
+from pkm_ros.core.config import check_keys, physical, physical_per_joint, section
 from pkm_ros.core.errors import ConfigError, WorkspaceError
 from pkm_ros.core.mechanism import Mechanism
 from pkm_ros.core.robots.base import Robot
@@ -115,10 +115,22 @@ class H4Parameters:
         return self.motor_half_side_m * math.sqrt(2.0)
 
 
+# every key of the robot YAML's ``parameters`` (from_config reads each one)
+PARAMETER_KEYS = ("base_origin", "motor_half_side", "rear_arm_length", "forearm_length",
+                  "side_bar_length", "central_bar_length", "tool_length", "q_min", "q_max",
+                  "pitch_limit", "table_pivot", "alpha_limit", "home_pose", "gravity",
+                  "rear_arm_mass", "rear_arm_com", "rear_arm_inertia", "rotor_inertia",
+                  "forearm_mass", "forearm_inertia", "side_bar_mass", "central_bar_mass",
+                  "central_bar_inertia", "tool_mass", "tool_com", "tool_inertia",
+                  "viscous_friction", "table_inertia", "table_mass", "workpiece_mass",
+                  "workpiece_com", "workpiece_inertia")
+
+
 def from_config(data: dict[str, Any], where: str = "h4") -> H4:
     """Build the robot from its YAML mapping (``config/robots/h4.yaml``)."""
     p = section(data, "parameters", where)
     w = f"{where}.parameters"
+    check_keys(p, PARAMETER_KEYS, w)
 
     def pos(key: str, unit: str) -> float:
         return physical(p, key, unit, w, positive=True)

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pkm_ros.core.config import physical, section
+from pkm_ros.core.config import check_keys, physical, section
 from pkm_ros.core.errors import ConfigError, WorkspaceError
 from pkm_ros.core.mechanism import Mechanism
 from pkm_ros.core.robots.base import Robot
@@ -53,10 +53,16 @@ class Planar2DofParameters:
     d3_max_m: float
 
 
+# every key of the robot YAML's ``parameters`` (from_config reads each one)
+PARAMETER_KEYS = ("l", "r2", "r4", "dy", "m1", "m3", "m2", "m4", "mp", "I2", "I4", "d1_min",
+                  "d1_max", "d3_min", "d3_max")
+
+
 def from_config(data: dict[str, Any], where: str = "planar2dof") -> Planar2Dof:
     """Build the robot from its YAML mapping (``config/robots/planar2dof.yaml``)."""
     p = section(data, "parameters", where)
     w = f"{where}.parameters"
+    check_keys(p, PARAMETER_KEYS, w)
     params = Planar2DofParameters(
         l_m=physical(p, "l", "m", w, positive=True),
         r2_m=physical(p, "r2", "m", w, positive=True),

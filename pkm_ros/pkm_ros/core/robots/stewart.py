@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pkm_ros.core.config import physical, section
+from pkm_ros.core.config import check_keys, physical, section
 from pkm_ros.core.errors import ConfigError, WorkspaceError
 from pkm_ros.core.mechanism import Mechanism
 from pkm_ros.core.robots.base import Robot
@@ -92,10 +92,17 @@ class StewartParameters:
             * self.screw_inertia_kg_m2
 
 
+# every key of the robot YAML's ``parameters`` (from_config reads each one)
+PARAMETER_KEYS = ("H", "ra", "rb", "La", "Lb", "lio", "mp", "platform_ixx", "platform_izz", "ma",
+                  "mb", "ia", "ib", "ia_axial", "ib_axial", "gamma", "Lbs", "half_stroke", "x_max",
+                  "y_max", "z_max", "roll_max", "pitch_max", "yaw_max", "J_rotor", "J_screw")
+
+
 def from_config(data: dict[str, Any], where: str = "stewart") -> Stewart:
     """Build the robot from its YAML mapping (``config/robots/stewart.yaml``)."""
     p = section(data, "parameters", where)
     w = f"{where}.parameters"
+    check_keys(p, PARAMETER_KEYS, w)
 
     def pos(key: str, unit: str) -> float:
         return physical(p, key, unit, w, positive=True)

@@ -52,7 +52,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pkm_ros.core.config import physical, section
+from pkm_ros.core.config import check_keys, physical, section
 from pkm_ros.core.errors import ConfigError, WorkspaceError
 from pkm_ros.core.mechanism import Mechanism
 from pkm_ros.core.robots.base import Robot
@@ -143,10 +143,20 @@ def paper_parameters_from_bodies(p: VeloceParameters) -> PaperParameters:
     )
 
 
+# every key of the robot YAML's ``parameters`` (from_config reads each one)
+PARAMETER_KEYS = ("base_radius", "rear_arm_length", "forearm_length", "plate_radius",
+                  "plate_separation", "separation_min", "separation_max", "screw_lead", "q_min",
+                  "q_max", "home_z", "gravity", "lower_plate_mass", "upper_plate_mass",
+                  "forearm_mass", "forearm_inertia", "rear_arm_mass", "rear_arm_com",
+                  "rear_arm_inertia", "rotor_inertia", "screw_inertia")
+EXTRA_KEYS = ("payload",)  # top-level keys besides robots.ROBOT_KEYS
+
+
 def from_config(data: dict[str, Any], where: str = "veloce") -> Veloce:
     """Build the robot from its YAML mapping (``config/robots/veloce.yaml``)."""
     p = section(data, "parameters", where)
     w = f"{where}.parameters"
+    check_keys(p, PARAMETER_KEYS, w)
     params = VeloceParameters(
         base_radius_m=physical(p, "base_radius", "m", w, positive=True),
         rear_arm_length_m=physical(p, "rear_arm_length", "m", w, positive=True),
@@ -177,6 +187,7 @@ def from_config(data: dict[str, Any], where: str = "veloce") -> Veloce:
 
 def payload_from_mapping(data: dict[str, Any], where: str) -> Payload:
     """Payload from ``{mass, inertia_zz}`` physical entries (both optional, default 0)."""
+    check_keys(data, ("mass", "inertia_zz"), where)
     mass = physical(data, "mass", "kg", where) if "mass" in data else 0.0
     inertia = physical(data, "inertia_zz", "kg*m^2", where) if "inertia_zz" in data else 0.0
     if mass < 0.0:

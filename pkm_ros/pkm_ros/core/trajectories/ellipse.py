@@ -62,6 +62,10 @@ class EllipseConfig:
     start_time_s: float
 
 
+KEYS = ("centre_m", "semi_axes_m", "sphere_centre_m", "sphere_radius_m", "feed_m_s", "ramp_s",
+        "revolutions", "start_angle_rad", "hold_angle_rad", "hold_s", "start_time_s")
+
+
 def from_config(data: dict[str, Any], robot: Robot, where: str) -> Ellipse:
     """Build from ``{centre_m, semi_axes_m, sphere_centre_m, sphere_radius_m, feed_m_s, ramp_s,
     revolutions, start_angle_rad, hold_angle_rad, hold_s, start_time_s}``."""

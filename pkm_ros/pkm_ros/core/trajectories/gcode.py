@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from pkm_ros.core.config import config_dir, number
+from pkm_ros.core.config import check_keys, config_dir, number
 from pkm_ros.core.errors import ConfigError, WorkspaceError
 from pkm_ros.core.plant.assembly import speed_ratings
 from pkm_ros.core.plots import save_figure
@@ -57,8 +57,9 @@ from pkm_ros.core.trajectories.gcode_parser import (
 from pkm_ros.core.types import Reference
 
 TRANSLATION_NAMES = ("x", "y", "z")  # task coordinates in metres; every other one is an angle
-FIELDS = ("type", "file", "program", "axes", "origin", "acceleration_max_m_s2",
-          "jerk_max_m_s3", "rotary_length_scale_m_per_rad", "rapid_feed_m_s", "start_time_s")
+KEYS = ("file", "program", "axes", "origin", "acceleration_max_m_s2", "jerk_max_m_s3",
+        "rotary_length_scale_m_per_rad", "rapid_feed_m_s", "start_time_s")
+FIELDS = ("type", *KEYS)
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(10)
 _GAUSS_X = 0.5 * (_GAUSS_X + 1.0)  # nodes on [0, 1]
 _GAUSS_W = 0.5 * _GAUSS_W
@@ -103,9 +104,7 @@ def from_config(data: dict[str, Any], robot: Robot, where: str) -> GcodeTrajecto
     ``program`` (the text, embedded by the experiment loader so a bag is self-contained) wins
     over reading ``file``; ``file`` then only names the program in messages.
     """
-    unknown = sorted(set(data) - set(FIELDS))
-    if unknown:
-        raise ConfigError(f"{where}.{unknown[0]}: unknown field (known: {', '.join(FIELDS)})")
+    check_keys(data, FIELDS, where)
     file = data.get("file")
     if file is not None and (not isinstance(file, str) or not file):
         raise ConfigError(f"{where}.file: expected a G-code file path, got {file!r}")

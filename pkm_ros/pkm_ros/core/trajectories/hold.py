@@ -17,6 +17,8 @@ from pkm_ros.core.robots.base import Robot
 from pkm_ros.core.trajectories.base import ReferenceTrajectory
 from pkm_ros.core.types import Reference
 
+KEYS = ("pose",)
+
 
 def from_config(data: dict[str, Any], robot: Robot, where: str) -> Hold:
     """Build from ``{pose}`` (task coordinates: the robot's task names and units)."""

@@ -32,6 +32,9 @@ def quintic_blend(tau: float) -> tuple[float, float, float]:
             60.0 * tau - 180.0 * t2 + 120.0 * t3)
 
 
+KEYS = ("waypoints", "segment_duration_s", "dwell_s", "start_time_s", "interpolation")
+
+
 def from_config(data: dict[str, Any], robot: Robot, where: str) -> PointToPointQuintic:
     """Build from ``{waypoints, segment_duration_s, dwell_s, start_time_s, interpolation}``."""
     raw = data.get("waypoints")

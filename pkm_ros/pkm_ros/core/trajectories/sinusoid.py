@@ -27,6 +27,8 @@ from pkm_ros.core.trajectories.base import ReferenceTrajectory
 from pkm_ros.core.trajectories.p2p_quintic import quintic_blend
 from pkm_ros.core.types import Reference
 
+KEYS = ("amplitude", "frequency_hz", "phase_rad", "offset", "duration_s", "ramp_in_s")
+
 
 def from_config(data: dict[str, Any], robot: Robot, where: str) -> Sinusoid:
     """Build from ``{amplitude, frequency_hz, phase_rad, offset, duration_s, ramp_in_s}``."""

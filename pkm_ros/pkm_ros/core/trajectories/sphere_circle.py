@@ -151,6 +151,10 @@ class SphereCircleConfig:
     start_time_s: float
 
 
+KEYS = ("sphere_centre_m", "sphere_radius_m", "circle_radius_m", "standoff_m", "feed_m_s",
+        "ramp_s", "revolutions", "start_angle_rad", "start_time_s")
+
+
 def from_config(data: dict[str, Any], robot: Robot, where: str) -> SphereCircle:
     """Build from ``{sphere_centre_m, sphere_radius_m, circle_radius_m, standoff_m, feed_m_s,
     ramp_s, revolutions, start_angle_rad, start_time_s}`` (names carry the units)."""

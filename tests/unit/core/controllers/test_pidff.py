@@ -194,7 +194,7 @@ def test_refusals() -> None:
                          gains("arrow_pidff_module"), TS)
     with pytest.raises(GainError, match="kp"):
         module(kp=0.0)
-    with pytest.raises(ConfigError, match="ko: unknown gain"):
+    with pytest.raises(ConfigError, match="unknown key 'ko' \\(did you mean 'kp'\\?\\)"):
         module(ko=1.0)
     c = module()
     ref = reference(slice(0, 6))

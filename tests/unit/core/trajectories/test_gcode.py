@@ -238,7 +238,7 @@ def test_a_feed_the_actuators_cannot_deliver_is_refused() -> None:
     ({"jerk_max_m_s3": 0.0}, r"trajectory\.jerk_max_m_s3: must be > 0, got 0\.0"),
     ({"acceleration_max_m_s2": -1.0}, r"trajectory\.acceleration_max_m_s2: must be > 0"),
     ({"acceleration_max_m_s2": float("nan")}, r"trajectory\.acceleration_max_m_s2: must be fin"),
-    ({"jerk_max": 50.0}, r"trajectory\.jerk_max: unknown field"),
+    ({"jerk_max": 50.0}, r"trajectory: unknown key 'jerk_max' \(did you mean 'jerk_max_m_s3'"),
     ({"axes": {"X": "x", "Y": "y", "Z": "z"}},
      r"trajectory\.program:3:9: C: axis not mapped by trajectory\.axes"),
     ({"axes": {"X": "x", "Y": "y", "Z": "z", "C": "x"}}, r"trajectory\.axes\.C: C must map "

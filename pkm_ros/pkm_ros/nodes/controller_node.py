@@ -30,8 +30,6 @@ from pkm_ros.core.robots import load_robot
 from pkm_ros.core.robots.subset import RobotSubset
 from pkm_ros.core.types import Measurement, Reference
 from pkm_ros.nodes.common import (
-    ACK_BUDGET_AFTER_LOSS_S,
-    ACK_BUDGET_S,
     ERROR,
     Diagnostics,
     LoopPublisher,
@@ -40,7 +38,6 @@ from pkm_ros.nodes.common import (
     end_when_plant_gone,
     finish_with_plant,
     spin_node,
-    wait_for_acks,
 )
 from pkm_ros.nodes.parameters import at_least, declare, required
 
@@ -165,12 +162,6 @@ class ControllerNode(Node):
         if self._first_command_timer is None:
             self._first_command_timer = self.create_timer(0.01, self._try_update)
         return False
-
-    def finish_before_exit(self) -> None:
-        """Let readers acknowledge the last command and state before the process exits."""
-        wait_for_acks([p.publisher for p in (self.command_pub, self.state_pub) if p is not None],
-                      ACK_BUDGET_AFTER_LOSS_S if getattr(self, "lost_participant", None)
-                      else ACK_BUDGET_S)
 
     def on_state(self, msg: convert.JointState) -> None:
         """Queue the state; answer a re-published one from the cached command."""

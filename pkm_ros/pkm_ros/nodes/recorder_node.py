@@ -69,6 +69,9 @@ RECORDING_ERRORS = "pkm/recording_errors"
 UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
 # [s] how long the declared publishers must have matched before the run may start
 GATE_SETTLE_S = 0.2
+# [s] how often the recorder looks for new publishers: before the run starts, then during it
+# (a graph query per topic costs about 0.1 ms: every 10 ms it took 10 % of a 10 kHz run)
+DISCOVERY_PERIOD_S = (0.01, 0.5)
 # Exit status of a recorder whose bag misses messages (an incompatible publisher).
 EXIT_RECORDING_FAILED = 4
 
@@ -167,7 +170,7 @@ class RecorderNode(Node):
         self._last_flush = now
         self._command_nodes: set[str] = set()
         self._matched_since: float | None = None
-        self.create_timer(0.01, self.on_discovery)
+        self._discovery_timer = self.create_timer(DISCOVERY_PERIOD_S[0], self.on_discovery)
         self.create_timer(0.05, self.on_timer)
 
     # -- subscriptions --------------------------------------------------------------------------
@@ -195,6 +198,11 @@ class RecorderNode(Node):
         for info in self.get_publishers_info_by_topic(self.command_topic):
             if info.node_name != UNKNOWN_NODE:  # DDS knows the endpoint before its node name
                 self._command_nodes.add(info.node_name)
+        started = topics.ENCODER_STATE in self._bag_subscriptions or \
+            (self.in_process and self.ready())
+        if started and self._discovery_timer.timer_period_ns < DISCOVERY_PERIOD_S[1] * 1e9:
+            self.destroy_timer(self._discovery_timer)
+            self._discovery_timer = self.create_timer(DISCOVERY_PERIOD_S[1], self.on_discovery)
 
     def _subscribe(self, topic: str, offered: list[Any]) -> None:
         # the DDS subscription also receives this process's publishers: stop their hand-over

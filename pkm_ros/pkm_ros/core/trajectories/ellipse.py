@@ -24,7 +24,11 @@ from pkm_ros.core.config import number, per_joint
 from pkm_ros.core.errors import ConfigError, WorkspaceError
 from pkm_ros.core.robots.base import Robot
 from pkm_ros.core.trajectories.base import ReferenceTrajectory
-from pkm_ros.core.trajectories.sphere_circle import RestToRestFeed, normal_pose
+from pkm_ros.core.trajectories.sphere_circle import (
+    RestToRestFeed,
+    normal_pose,
+    path_reference,
+)
 from pkm_ros.core.types import Reference
 
 QUADRATURE_POINTS = 256  # cells of the arc-length table, each integrated by Gauss-Legendre
@@ -186,9 +190,4 @@ class Ellipse(ReferenceTrajectory):
         speed1 = (a * a - b * b) * sn * c / speed  # d|p'|/dphi
         phi_dot = s_dot / speed
         phi_ddot = (s_ddot - speed1 * phi_dot * phi_dot) / speed
-        X, X1, X2 = self.pose(phi)
-        X_dot = X1 * phi_dot
-        X_ddot = X2 * phi_dot * phi_dot + X1 * phi_ddot
-        q, q_dot, q_ddot = self.robot.joint_reference(X, X_dot, X_ddot)
-        return Reference(position=q, velocity=q_dot, acceleration=q_ddot, task_position=X,
-                         task_velocity=X_dot, task_acceleration=X_ddot)
+        return path_reference(self.robot, self.pose(phi), phi_dot, phi_ddot)

@@ -97,6 +97,19 @@ def _rx(alpha: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return R, dR, ddR
 
 
+def path_reference(robot: Robot, pose: tuple[np.ndarray, np.ndarray, np.ndarray],
+                   phi_dot: float, phi_ddot: float) -> Reference:
+    """The reference at one point of a path parametrised by an angle phi: ``pose`` is the task
+    pose X(phi) with dX/dphi and d2X/dphi2; the chain rule gives X_dot and X_ddot, the robot's
+    inverse kinematics the joint reference."""
+    X, X1, X2 = pose
+    X_dot = X1 * phi_dot
+    X_ddot = X2 * phi_dot * phi_dot + X1 * phi_ddot
+    q, q_dot, q_ddot = robot.joint_reference(X, X_dot, X_ddot)
+    return Reference(position=q, velocity=q_dot, acceleration=q_ddot, task_position=X,
+                     task_velocity=X_dot, task_acceleration=X_ddot)
+
+
 def normal_pose(pivot: np.ndarray, p: tuple[np.ndarray, np.ndarray, np.ndarray],
                 n: tuple[np.ndarray, np.ndarray, np.ndarray]
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -217,9 +230,4 @@ class SphereCircle(ReferenceTrajectory):
         r = self._path_radius
         phi = self.config.start_angle + s / r
         phi_dot, phi_ddot = s_dot / r, s_ddot / r
-        X, X1, X2 = self.pose(phi)
-        X_dot = X1 * phi_dot
-        X_ddot = X2 * phi_dot * phi_dot + X1 * phi_ddot
-        q, q_dot, q_ddot = self.robot.joint_reference(X, X_dot, X_ddot)
-        return Reference(position=q, velocity=q_dot, acceleration=q_ddot, task_position=X,
-                         task_velocity=X_dot, task_acceleration=X_ddot)
+        return path_reference(self.robot, self.pose(phi), phi_dot, phi_ddot)

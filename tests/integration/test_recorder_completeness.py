@@ -12,47 +12,38 @@ from pkm_ros.nodes.common import OK, ros_context
 from pkm_ros.nodes.recorder_node import RECORDING_ERRORS, RecorderNode
 
 
-def _recorder(context, bag: Path) -> RecorderNode:
+def _close_after(bag: Path, steps: int, command_stamps: int) -> list[str]:
+    """The errors of a recorder closed after a run of ``steps`` that ended OK, with commands
+    recorded for ``command_stamps`` of them."""
     experiment = load_experiment("planar_p2p_pid")
     assert experiment.source is not None
-    return RecorderNode(context=context, parameter_overrides=[
-        Parameter("experiment", value=str(experiment.source)),
-        Parameter("bag_path", value=str(bag))])
+    with ros_context() as context:
+        recorder = RecorderNode(context=context, parameter_overrides=[
+            Parameter("experiment", value=str(experiment.source)),
+            Parameter("bag_path", value=str(bag))])
+        try:
+            recorder.command_stamps = command_stamps
+            recorder.run_end_values = {"steps": str(steps)}
+            recorder.run_ended.set_result(OK)
+            recorder.close()
+            return recorder.errors
+        finally:
+            recorder.destroy_node()
 
 
 def test_a_run_with_fewer_recorded_commands_than_steps_fails_the_recording(
         ros_domain: int, tmp_path: Path) -> None:
     """A run that ended OK after 10 steps, of which the bag holds commands for 4: the recorder
     reports the gap (and the bag's custom data keeps it)."""
-    with ros_context() as context:
-        recorder = _recorder(context, tmp_path / "bag")
-        try:
-            recorder.command_stamps = 4
-            recorder.run_end_values = {"steps": "10"}
-            recorder.run_ended.set_result(OK)
-            recorder.close()
-            assert recorder.errors == ["/pkm/command/effort: the bag holds commands for 4 of "
-                                       "the run's 10 steps"]
-        finally:
-            recorder.destroy_node()
+    assert _close_after(tmp_path / "bag", 10, 4) == [
+        "/pkm/command/effort: the bag holds commands for 4 of the run's 10 steps"]
     assert "4 of the run's 10 steps" in custom_data(tmp_path / "bag")[RECORDING_ERRORS]
 
 
 def test_a_complete_run_records_no_error(ros_domain: int, tmp_path: Path) -> None:
     """With a command for every step there is nothing to report."""
-    with ros_context() as context:
-        recorder = _recorder(context, tmp_path / "bag")
-        try:
-            recorder.command_stamps = 10
-            recorder.run_end_values = {"steps": "10"}
-            recorder.run_ended.set_result(OK)
-            recorder.close()
-            assert recorder.errors == []
-        finally:
-            recorder.destroy_node()
+    assert _close_after(tmp_path / "bag", 10, 10) == []
     assert RECORDING_ERRORS not in custom_data(tmp_path / "bag")
-
-
 
 def test_report_prints_the_recording_errors_and_fails(tmp_path: Path, capsys) -> None:
     """`pkm report` on a bag whose recorder reported missing commands says so, exit 1."""

@@ -43,7 +43,8 @@ def force_sensor_topic(sensor_name: str) -> str:
 def alive_topic(node_name: str) -> str:
     """The topic whose publisher (std_msgs/Empty, never written to) carries a pkm node's
     DDS liveliness: AUTOMATIC with a short lease, so the others notice within the lease
-    when the node's process dies (DDS itself forgets a dead participant only after 20 s)."""
+    when the node's process dies (DDS itself forgets a dead participant at the end of its
+    lease, 20 s by Fast DDS's default)."""
     return f"/pkm/alive/{node_name}"
 
 

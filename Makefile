@@ -11,7 +11,10 @@ $(STAMP): requirements.txt pkm_ros/setup.py pkm_interfaces_py/setup.py pkm_ros/p
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -r requirements.txt
-	$(BIN)/python -m pip install --quiet --no-deps -e pkm_interfaces_py -e pkm_ros
+	# compat: a path entry, so `pkm_ros` is the package (its __init__ runs) even from the repo
+	# root, where the pkm_ros/ folder would otherwise shadow it as a namespace package
+	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation \
+		--config-settings editable_mode=compat -e pkm_interfaces_py -e pkm_ros
 	touch $(STAMP)
 
 demo: $(STAMP)

@@ -39,3 +39,33 @@ def robot_yaml(name: str) -> dict[str, Any]:
     from pkm_ros.core.robots import robot_data
 
     return robot_data(resolve("robots", name))
+
+
+def wait_for_sim_time(sim_time_s: float, timeout_s: float) -> None:
+    """Block until /clock (on this process's ROS domain) reaches ``sim_time_s``: the run is
+    under way, every node has matched the plant. Fails the test after ``timeout_s``."""
+    import os
+    import time
+
+    import rclpy
+    from rclpy.context import Context
+    from rosgraph_msgs.msg import Clock
+
+    context = Context()
+    rclpy.init(context=context, domain_id=int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    try:
+        node = rclpy.create_node("sim_time_probe", context=context)
+        latest = [-1.0]
+        node.create_subscription(Clock, "/clock", lambda msg: latest.__setitem__(
+            0, msg.clock.sec + msg.clock.nanosec * 1e-9), 10)
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        deadline = time.monotonic() + timeout_s
+        while latest[0] < sim_time_s:
+            assert time.monotonic() < deadline, \
+                f"sim time did not reach {sim_time_s} s within {timeout_s} s (at {latest[0]})"
+            executor.spin_once(timeout_sec=0.05)
+        executor.shutdown()
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
+from support import wait_for_sim_time
 
 from pkm_ros.core.experiment import load_experiment
 from pkm_ros.nodes.common import EXIT_RUN_FAILED
@@ -36,12 +37,13 @@ def _wait_all(processes: dict[str, subprocess.Popen[bytes]], timeout_s: float) -
 @pytest.mark.parametrize("victim", ["plant", "controller"])
 def test_a_dead_node_ends_every_other_node_within_two_seconds(ros_domain: int, tmp_path: Path,
                                                               victim: str) -> None:
-    """SIGKILL of the plant (or of the controller) mid-run: every other node exits within
-    2 s with a failure status, the plant's message (or the survivors' stderr) naming the dead
-    node."""
+    """SIGKILL of the plant (or of the controller) at the run's first step: every other node
+    exits within 2 s with a failure status, the plant's message (or the survivors' stderr)
+    naming the dead node (the earliest kill: a node that had not yet matched the plant's
+    liveliness would wait for it forever, so the plant starts only once each has)."""
     processes = _start(tmp_path)
     try:
-        time.sleep(5.0)
+        wait_for_sim_time(0.0, timeout_s=30.0)
         assert all(p.poll() is None for p in processes.values()), "a node ended early"
         processes[victim].send_signal(signal.SIGKILL)
         survivors = {n: p for n, p in processes.items() if n != victim}

@@ -46,6 +46,8 @@ def node_error(out: subprocess.CompletedProcess[str], node: str) -> str:
      "plant: parameter 'command_timeout_s' must be > 0, got -1.0"),
     ("plant_node", "min_state_subscribers:=-1",
      "plant: parameter 'min_state_subscribers' must be >= 0, got -1"),
+    ("plant_node", "awaited_participants:=[trajectory]",
+     "plant: parameter 'awaited_participants': trajectory not in 'participants'"),
     ("trajectory_node", "lookahead_chunks:=0",
      "trajectory: parameter 'lookahead_chunks' must be >= 1, got 0"),
     ("controller_node", "natural_frequency_rad_s:=abc",

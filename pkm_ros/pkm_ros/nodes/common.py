@@ -6,7 +6,7 @@ import contextlib
 import os
 import sys
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from typing import Any, Protocol
 
 import rclpy
@@ -145,15 +145,36 @@ LEFT_GRACE_S = 0.5
 
 
 def announce_and_watch(node: Node, watched: Iterable[str],
-                       on_gone: Callable[[str, str], None]) -> None:
+                       on_gone: Callable[[str, str], None], *,
+                       announce_once_watched_alive: bool = False) -> Mapping[str, bool]:
     """Carry ``node``'s liveliness on its alive topic, and call ``on_gone(name, why)`` when a
     watched node's process stops asserting its own (dies, or hangs in native code) for
     ``qos.ALIVE_LEASE_S``, or ``LEFT_GRACE_S`` after it exited cleanly (its publisher
     destroyed). The callee ignores it once the run is over: a node leaving after the end is
-    the normal case."""
-    node.create_publisher(Empty, topics.alive_topic(node.get_name()), qos.ALIVE)
-    for name in watched:
+    the normal case.
+
+    With ``announce_once_watched_alive`` the node announces itself only once it has seen
+    every watched node alive: a plant that waits for its participants' liveliness before it
+    starts then knows that each of them would see it die (a node that never matched the
+    plant's liveliness cannot tell a dead plant from one not started yet, and waits).
+
+    Returns:
+        Whether each watched node is alive now, by name (kept up to date).
+    """
+    alive: dict[str, bool] = dict.fromkeys(watched, False)
+    announced: list[Any] = []
+
+    def announce() -> None:
+        announced.append(node.create_publisher(Empty, topics.alive_topic(node.get_name()),
+                                               qos.ALIVE))
+
+    if not announce_once_watched_alive or not alive:
+        announce()
+    for name in alive:
         def on_liveliness(info: Any, name: str = name) -> None:
+            alive[name] = info.alive_count > 0
+            if alive[name] and not announced and all(alive.values()):
+                announce()
             if info.not_alive_count_change > 0:
                 on_gone(name, f"is gone (no liveliness for {qos.ALIVE_LEASE_S:g} s)")
             elif info.alive_count_change < 0 and info.alive_count == 0:
@@ -166,6 +187,7 @@ def announce_and_watch(node: Node, watched: Iterable[str],
         node.create_subscription(
             Empty, topics.alive_topic(name), lambda _: None, qos.ALIVE,
             event_callbacks=SubscriptionEventCallbacks(liveliness=on_liveliness))
+    return alive
 
 
 # [s] how long a node's last samples may wait for their readers' acknowledgements at exit:
@@ -201,7 +223,7 @@ def end_when_plant_gone(node: Node, done: Future) -> None:
             done.set_result(ERROR)
             node.lost_participant = name
 
-    announce_and_watch(node, ("plant",), on_gone)
+    announce_and_watch(node, ("plant",), on_gone, announce_once_watched_alive=True)
 
 
 def finish_with_plant(node: Node, done: Future) -> None:

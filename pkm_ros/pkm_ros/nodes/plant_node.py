@@ -24,7 +24,7 @@ from pkm_interfaces_py import cdr, convert, qos, topics
 from pkm_interfaces_py.channels import CONTRACT_VERSION
 from pkm_interfaces_py.task_pose import pose_holds
 from pkm_ros.core.command_pipeline import CommandAssembler, CommandPipeline
-from pkm_ros.core.errors import PkmError
+from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import check_delay_steps
 from pkm_ros.core.plant.assembly import build_plant, force_sensor_frames
 from pkm_ros.core.robots import load_robot
@@ -130,7 +130,16 @@ class PlantNode(Node):
         # the other nodes of the graph, by name: one whose process is gone ends the run
         participants = declare(self, "participants", [], node_names,
                                "node names whose death ends the run")
-        announce_and_watch(self, tuple(participants), self.on_gone)
+        # our nodes announce themselves once they see this plant alive (announce_and_watch):
+        # the run starts when these have, so a plant dying at any step is seen by every one
+        # (a foreign participant need not announce itself: it is watched, not awaited)
+        self._awaited = declare(self, "awaited_participants", [], node_names,
+                                "participants whose liveliness the run waits for")
+        self._alive = announce_and_watch(self, tuple(participants), self.on_gone)
+        unknown = sorted(set(self._awaited) - set(participants))
+        if unknown:
+            raise ConfigError(f"plant: parameter 'awaited_participants': {', '.join(unknown)} "
+                              "not in 'participants'")
 
     def on_incompatible_command_publisher(self, info: Any) -> None:
         """A command publisher this plant cannot hear (e.g. BEST_EFFORT): refuse it at once
@@ -157,7 +166,8 @@ class PlantNode(Node):
                     self.min_state_subscribers and \
                     self.diagnostics.publisher.get_subscription_count() >= \
                     self.min_diagnostics_subscribers and \
-                    (self._recording is None or self._recording.ready()):
+                    (self._recording is None or self._recording.ready()) and \
+                    all(self._alive[name] for name in self._awaited):
                 self.started = True
                 self._wall_start = time.perf_counter()
                 self.diagnostics.report(OK, "started", {

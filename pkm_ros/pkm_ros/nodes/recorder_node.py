@@ -161,7 +161,7 @@ class RecorderNode(Node):
             if wait_for_peers else ()
         self.run_ended = Future()
         finish_with_plant(self, self.run_ended)
-        announce_and_watch(self, ("plant",), self.on_gone)
+        announce_and_watch(self, ("plant",), self.on_gone, announce_once_watched_alive=True)
         self.done = Future()
         now = time.monotonic()
         self._seen = 0

@@ -62,21 +62,23 @@ def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mc
     Every declared participant is waited for before step 0: the plant waits for each
     controller's (and the recorder's) state subscription and for the diagnostics readers of
     our own nodes (an external controller need not read /diagnostics); the recorder waits for
-    every controller's command publisher."""
+    every controller's command publisher, and for the liveliness of our own nodes, which
+    each announce it once they see the plant's (so each would see the plant die)."""
     assert experiment.source is not None
     common = {"experiment": str(experiment.source.resolve()), "rate_hz": experiment.rate_hz,
               "duration_s": experiment.duration_s}
     specs = () if external_controllers else experiment.controller_specs()
     n_controllers = len(external_controllers) or len(specs)
     recorder = 1 if bag else 0
+    ours = [*(spec.name for spec in specs), "trajectory",
+            *(("recorder",) if bag is not None else ())]
     params: dict[str, dict[str, Any]] = {
         "plant": {**common,
                   "min_state_subscribers": n_controllers + (
                       recorder if recorder_subscribes else 0),
                   "min_diagnostics_subscribers": len(specs) + 1 + recorder,
-                  "participants": [*(spec.name for spec in specs), *external_controllers,
-                                   "trajectory",
-                                   *(("recorder",) if bag is not None else ())]},
+                  "participants": [*ours, *external_controllers],
+                  "awaited_participants": ours},
         "trajectory": {**common, "min_reference_subscribers": n_controllers + (
             recorder if recorder_subscribes else 0)},
         **{spec.name: {**common, "controller_name": spec.name, "scheme": spec.scheme,

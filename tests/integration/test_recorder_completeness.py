@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import struct
 from pathlib import Path
+from types import SimpleNamespace
 
 from rclpy.parameter import Parameter
 
@@ -22,7 +24,11 @@ def _close_after(bag: Path, steps: int, command_stamps: int) -> list[str]:
             Parameter("experiment", value=str(experiment.source)),
             Parameter("bag_path", value=str(bag))])
         try:
-            recorder.command_stamps = command_stamps
+            controller = SimpleNamespace(record=None)  # a loop publisher of this process
+            recorder.attach(recorder.command_topic, controller)
+            for k in range(command_stamps):
+                # the recorder reads only the stamp after the CDR encapsulation
+                controller.record(b"\x00\x01\x00\x00" + struct.pack("<iI", 0, k) + b"u")
             recorder.run_end_values = {"steps": str(steps)}
             recorder.run_ended.set_result(OK)
             recorder.close()

@@ -113,10 +113,11 @@ class McapBagWriter(BagWriter):
             OP_METADATA_INDEX, U64.pack(offset) + U64.pack(len(record)) + string_field(name)))
 
     # -- hot path -------------------------------------------------------------------------------
-    def stamped_writer(self, topic_id: int) -> Callable[[bytes], None]:
-        """`write_stamped` for one topic as one closure (this runs for every loop message:
-        one Python call, everything it needs bound once)."""
-        return self._message_writer(topic_id)
+    def stamped_writer(self, topic_id: int,
+                       once_per_stamp: bool = False) -> Callable[[bytes], None]:
+        """`BagWriter.stamped_writer` as one closure (this runs for every loop message: one
+        Python call, everything it needs bound once)."""
+        return self._message_writer(topic_id, once_per_stamp)
 
     def write(self, topic_id: int, t_ns: int, data: bytes) -> None:
         """Append one message to the open chunk (closing it when it is full)."""
@@ -127,20 +128,34 @@ class McapBagWriter(BagWriter):
             writer = self._writers[topic_id] = self._message_writer(topic_id)
         writer(data, t_ns)
 
-    def _message_writer(self, topic_id: int) -> Callable[..., None]:
+    def _message_writer(self, topic_id: int,
+                        once_per_stamp: bool = False) -> Callable[..., None]:
         """``write(data, t_ns=None)`` for one topic: append to the open chunk (closing it when
-        it is full) at bag time ``t_ns``, or at the message's header stamp when it is None."""
+        it is full) at bag time ``t_ns``, or at the message's header stamp when it is None;
+        ``once_per_stamp`` as in `BagWriter.stamped_writer`."""
         append = self._indexes[topic_id].append
         counts = self._counts
+        stamps = self._stamps
         pack = MESSAGE.pack_into
         unpack = STAMP.unpack_from
+        seen: list[bytes] = []
+        last_ns = -1
 
         def write(data: bytes, t_ns: int | None = None) -> None:
+            nonlocal last_ns
             if self.closed:
                 return
             if t_ns is None:
                 sec, nanosec = unpack(data, 4)
                 t_ns = sec * 1_000_000_000 + nanosec
+            if once_per_stamp:
+                if t_ns != last_ns:
+                    last_ns = t_ns
+                    seen.clear()
+                    stamps[topic_id] += 1
+                elif data in seen:
+                    return
+                seen.append(data)
             pos = self._pos
             size = len(data)
             end = pos + 31 + size

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import functools
-import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -12,10 +10,6 @@ from pkm_interfaces_py.cdr import stamp_ns
 from pkm_ros.bags.mcap_format import NEVER
 from pkm_ros.bags.metadata import COMPRESSIONS, BagWriteError, Topic, bag_metadata
 
-if sys.version_info >= (3, 14):  # pragma: no cover
-    pass
-else:
-    pass
 
 class BagWriter:
     """Common part of the storages: topics, custom data, counts, metadata.yaml.
@@ -40,6 +34,7 @@ class BagWriter:
         self.custom_data = {str(k): str(v) for k, v in custom_data.items()}
         self.topics: list[Topic] = []
         self._counts = [0]  # index = topic id; slot 0 unused
+        self._stamps = [0]  # distinct stamps per topic written `once_per_stamp`
         self.start_ns = NEVER
         self.end_ns = 0
         self.closed = False
@@ -67,6 +62,7 @@ class BagWriter:
         topic = Topic(len(self.topics) + 1, name, msgtype, msgdef, rihs01, list(offered_qos))
         self.topics.append(topic)
         self._counts.append(0)
+        self._stamps.append(0)
         self._register(topic)
         return topic.id
 
@@ -74,9 +70,41 @@ class BagWriter:
         """Write a loop message with its header stamp as bag time."""
         self.write(topic_id, stamp_ns(data), data)
 
-    def stamped_writer(self, topic_id: int) -> Callable[[bytes], None]:
-        """The recorder's subscription callback for one topic: `write_stamped` bound to it."""
-        return functools.partial(self.write_stamped, topic_id)
+    def stamped_writer(self, topic_id: int,
+                       once_per_stamp: bool = False) -> Callable[[bytes], None]:
+        """The recorder's callback for one topic: `write_stamped` bound to it.
+
+        Args:
+            topic_id: From :meth:`add_topic`.
+            once_per_stamp: Skip a message identical to one already written at its stamp (a
+                state the plant re-sent, and the answers to it: a bag then does not depend on
+                wall-clock timing), and count the topic's distinct stamps
+                (:meth:`distinct_stamps`).
+        """
+        write = self.write
+        if not once_per_stamp:
+            return lambda data: write(topic_id, stamp_ns(data), data)
+        stamps = self._stamps
+        seen: list[bytes] = []
+        last_ns = -1
+
+        def write_once(data: bytes) -> None:
+            nonlocal last_ns
+            t_ns = stamp_ns(data)
+            if t_ns != last_ns:
+                last_ns = t_ns
+                seen.clear()
+                stamps[topic_id] += 1
+            elif data in seen:
+                return
+            seen.append(data)
+            write(topic_id, t_ns, data)
+
+        return write_once
+
+    def distinct_stamps(self, topic_id: int) -> int:
+        """Distinct stamps written so far on a topic written ``once_per_stamp``."""
+        return self._stamps[topic_id]
 
     def write(self, topic_id: int, t_ns: int, data: bytes) -> None:
         """Write one serialized message at bag time ``t_ns``."""

@@ -77,8 +77,9 @@ class Recording(Protocol):
     """A bag recorder in this process (the composed layout's): loop publishers hand it the
     bytes they publish instead of it subscribing over DDS."""
 
-    def sink(self, topic: str) -> Callable[[bytes], None]:
-        """The function that writes one serialized message of ``topic`` to the bag."""
+    def attach(self, topic: str, publisher: LoopPublisher) -> None:
+        """Set ``publisher.record`` to the function that writes one serialized message of
+        ``topic`` to the bag (and to None whenever the topic is recorded over DDS)."""
         ...
 
     def ready(self) -> bool:
@@ -98,13 +99,16 @@ class LoopPublisher:
     def __init__(self, node: Node, msg_type: type, topic: str, profile: QoSProfile,
                  recording: Recording | None = None) -> None:
         self.publisher = node.create_publisher(msg_type, topic, profile)
-        self._record = recording.sink(topic) if recording is not None else None
+        self.record: Callable[[bytes], None] | None = None  # set by the recording
+        if recording is not None:
+            recording.attach(topic, self)
 
     def publish(self, data: bytes) -> None:
         """Publish one serialized message (and record it)."""
         self.publisher.publish(data)
-        if self._record is not None:
-            self._record(data)
+        record = self.record
+        if record is not None:
+            record(data)
 
 
 class Diagnostics:

@@ -8,7 +8,7 @@ it still cannot match is an error of the recording (``errors``, exit status 4). 
 composed layout the loop publishers of its process hand it the bytes they publish
 (``in_process``, see `pkm_ros.nodes.common.LoopPublisher`), which saves a DDS delivery and a
 callback per message; only topics with a publisher outside the process are subscribed. A
-message identical to one already written at its stamp is written once (`_deduplicated`).
+message identical to one already written at its stamp is written once (``once_per_stamp``).
 Either way the bytes go through
 `pkm_ros.bags` (one preallocated chunk buffer, nothing accumulated per message).
 Every loop message starts with a stamp (header or Clock), so a message's bag time is its
@@ -53,6 +53,7 @@ from pkm_ros.nodes.common import (
     ERROR,
     EXIT_RUN_FAILED,
     OK,
+    LoopPublisher,
     announce_and_watch,
     declare_experiment,
     finish_with_plant,
@@ -76,27 +77,6 @@ DISCOVERY_PERIOD_S = (0.01, 0.5)
 EXIT_RECORDING_FAILED = 4
 
 
-def _deduplicated(write: Callable[[bytes], None]) -> Callable[[bytes], None]:
-    """``write`` for a stamped topic, skipping a message identical to one already written at
-    the same stamp: a state the plant re-published (and the answers to it) is recorded once,
-    so a bag does not depend on wall-clock timing."""
-    seen: set[bytes] = set()
-    current = [b""]
-
-    def write_new(data: bytes) -> None:
-        stamp = data[4:12]  # after the CDR encapsulation: the header's (or Clock's) stamp
-        if stamp != current[0]:
-            current[0] = stamp
-            seen.clear()
-        elif data in seen:
-            return
-        seen.add(data)
-        write(data)
-
-    return write_new
-
-
-
 def message_class(msgtype: str) -> type:
     """The rclpy message class of a rosbag2 type string (``sensor_msgs/msg/JointState``)."""
     package, _, name = msgtype.partition("/msg/")
@@ -110,9 +90,9 @@ class RecorderNode(Node):
     """Streams raw loop messages into a rosbag2 bag; nothing is kept in memory.
 
     Args:
-        in_process: Record what this process's loop publishers hand to ``sink`` (the composed
-            layout: the nodes are created with this recorder as their ``recording``) instead of
-            subscribing to the loop topics over DDS. A topic that also has a publisher
+        in_process: Record what this process's loop publishers hand over (``attach``; the
+            composed layout: the nodes are created with this recorder as their ``recording``)
+            instead of subscribing to the loop topics over DDS. A topic that also has a publisher
             outside the process (a user's controller) is recorded over DDS instead.
         **kwargs: Passed to rclpy's Node (context, parameter_overrides, ...).
     """
@@ -138,7 +118,8 @@ class RecorderNode(Node):
         self.in_process = in_process
         self.errors: list[str] = []
         self._writers: dict[str, Callable[[bytes], None]] = {}
-        self._local_publishers: dict[str, int] = {}
+        self._topic_ids: dict[str, int] = {}
+        self._attached: dict[str, list[LoopPublisher]] = {}  # this process's, by topic
         self._over_dds: set[str] = set()
         self._bag_subscriptions: dict[str, Any] = {}
         present = tuple(c.topic for c, _ in truth_channels(build_plant(robot))) + (
@@ -149,13 +130,11 @@ class RecorderNode(Node):
                                                        sensors).items():
             profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP
             topic_id = self.writer.add_topic(topic, msgtype, [qos.offered_qos_for_bag(profile)])
-            write = self.writer.stamped_writer(topic_id)
-            self._writers[topic] = write if topic == topics.DIAGNOSTICS else _deduplicated(write)
+            self._writers[topic] = self.writer.stamped_writer(
+                topic_id, once_per_stamp=topic != topics.DIAGNOSTICS)
+            self._topic_ids[topic] = topic_id
             self._types[topic] = msgtype
         self.command_topic = topics.command_topic(robot.command_kind)
-        self.command_stamps = 0  # distinct stamps among the recorded commands
-        self._writers[self.command_topic] = self._counting_stamps(
-            self._writers[self.command_topic])
         self._gate = ((self.command_topic, self.command_publishers),
                       (topics.REFERENCE_JOINT, 1), (topics.DIAGNOSTICS, 1)) \
             if wait_for_peers else ()
@@ -184,7 +163,7 @@ class RecorderNode(Node):
             if topic in self._bag_subscriptions or (topic == topics.ENCODER_STATE and
                                                 not self.in_process and not self.ready()):
                 continue
-            local = self._local_publishers.get(topic, 0)
+            local = len(self._attached.get(topic, ()))
             if topic in (self.command_topic, topics.DIAGNOSTICS) and local == 0:
                 # VOLATILE whatever the publishers: subscribe before they exist, so that a
                 # late publisher discovers this reader as early as the plant's (a reader
@@ -207,6 +186,8 @@ class RecorderNode(Node):
     def _subscribe(self, topic: str, offered: list[Any]) -> None:
         # the DDS subscription also receives this process's publishers: stop their hand-over
         self._over_dds.add(topic)
+        for publisher in self._attached.get(topic, ()):
+            publisher.record = None
         profile = qos.reader_compatible_with(
             offered, depth=qos.DIAGNOSTICS.depth if topic == topics.DIAGNOSTICS else
             qos.LOOP_DEPTH)
@@ -222,16 +203,10 @@ class RecorderNode(Node):
             message_class(self._types[topic]), topic, self._writers[topic], profile, raw=True,
             event_callbacks=callbacks)
 
-    def _counting_stamps(self, write: Callable[[bytes], None]) -> Callable[[bytes], None]:
-        last = [b""]
-
-        def write_counting(data: bytes) -> None:
-            if data[4:12] != last[0]:
-                last[0] = data[4:12]
-                self.command_stamps += 1
-            write(data)
-
-        return write_counting
+    @property
+    def command_stamps(self) -> int:
+        """Distinct stamps among the recorded commands."""
+        return self.writer.distinct_stamps(self._topic_ids[self.command_topic])
 
     def _check_commands_complete(self) -> None:
         """A run that ended OK has a command for each of its steps: fewer in the bag means
@@ -262,7 +237,7 @@ class RecorderNode(Node):
         for topic, needed in self._gate:
             subscription = self._bag_subscriptions.get(topic)
             matched = subscription.get_publisher_count() if subscription is not None else \
-                self._local_publishers.get(topic, 0)
+                len(self._attached.get(topic, ()))
             if matched < needed:
                 self._matched_since = None
                 return False
@@ -273,22 +248,16 @@ class RecorderNode(Node):
             self._matched_since = now
         return now - self._matched_since >= GATE_SETTLE_S
 
-    def sink(self, topic: str) -> Callable[[bytes], None]:
-        """The bag writer of one loop topic for a publisher in this process (see
-        `pkm_ros.nodes.common.Recording`); it writes nothing once the topic is recorded over
-        DDS (a publisher outside the process appeared)."""
+    def attach(self, topic: str, publisher: LoopPublisher) -> None:
+        """Record what a loop publisher of this process publishes (see
+        `pkm_ros.nodes.common.Recording`): its ``record`` is the topic's bag writer until the
+        topic is recorded over DDS (a publisher outside the process appeared)."""
         try:
             write = self._writers[topic]
         except KeyError:
             raise ConfigError(f"recorder: {topic} is not a loop topic of this robot") from None
-        self._local_publishers[topic] = self._local_publishers.get(topic, 0) + 1
-        over_dds = self._over_dds
-
-        def write_local(data: bytes) -> None:
-            if topic not in over_dds:
-                write(data)
-
-        return write_local
+        self._attached.setdefault(topic, []).append(publisher)
+        publisher.record = None if topic in self._over_dds else write
 
     @property
     def messages(self) -> int:

@@ -106,6 +106,9 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
 
     params = node_parameters(experiment, bag, storage, compression, recorder_subscribes=False,
                              external_controllers=external_controllers)
+    # one process, one DDS participant: our nodes cannot die apart, and Fast DDS reports no
+    # liveliness between the endpoints of one participant (awaiting it hung the run)
+    params["plant"]["awaited_participants"] = []
 
     def overrides(name: str) -> list[Parameter]:
         return [Parameter(k, value=v) for k, v in params[name].items()]

@@ -84,7 +84,9 @@ class PlantNode(Node):
         self._last_progress = time.monotonic()
         self._resends = 0
         self._wall_start = time.perf_counter()
-        self.outcome: tuple[bytes, str, float] | None = None
+        self._cpu_start = time.process_time()
+        # (level, message, wall [s], this process's CPU time [s], both from start to end)
+        self.outcome: tuple[bytes, str, float, float] | None = None
 
         names, n = self.robot.actuator_names, self.robot.n_actuators
         measurement, truth = self.plant.measure(), self.plant.truth()
@@ -170,6 +172,7 @@ class PlantNode(Node):
                     all(self._alive[name] for name in self._awaited):
                 self.started = True
                 self._wall_start = time.perf_counter()
+                self._cpu_start = time.process_time()
                 self.diagnostics.report(OK, "started", {
                     "steps": str(self.n_steps), "contract_version": CONTRACT_VERSION})
                 self.publish_state()
@@ -265,7 +268,8 @@ class PlantNode(Node):
             **({LOST_PARTICIPANT: self.lost_participant} if self.lost_participant else {}),
             **self.plant.summary(),
         }, self.k * self.period_ns)
-        self.outcome = (level, message, time.perf_counter() - self._wall_start)
+        self.outcome = (level, message, time.perf_counter() - self._wall_start,
+                        time.process_time() - self._cpu_start)
         if not self.done.done():
             self.done.set_result(level)
 
@@ -273,9 +277,10 @@ class PlantNode(Node):
         """Print the outcome for a supervising process, then let every reader acknowledge
         the last samples before the process exits."""
         if self.outcome is not None:
-            level, message, wall = self.outcome
+            level, message, wall, cpu = self.outcome
             print(OUTCOME_TAG + json.dumps({"ok": level == OK, "message": message,
-                                            "steps": self.k, "wall_s": wall}), flush=True)
+                                            "steps": self.k, "wall_s": wall, "cpu_s": cpu}),
+                  flush=True)
         # A run that ended before it started (a refused publisher) may end before its readers
         # matched: the end status is TRANSIENT_LOCAL, so they still get it once they do.
         deadline = time.monotonic() + READERS_AT_EXIT_WAIT_S

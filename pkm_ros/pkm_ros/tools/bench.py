@@ -66,7 +66,8 @@ def graph_figures(experiment: Experiment, layout: str) -> dict[str, float]:
         return {"real_time_factor": float("nan"), "steps_per_s": float("nan"),
                 "error": result.message}  # type: ignore[dict-item]
     return {"real_time_factor": experiment.period_s * result.steps / result.wall_s,
-            "steps_per_s": result.steps / result.wall_s}
+            "steps_per_s": result.steps / result.wall_s,
+            "cpu_us_per_step": 1e6 * result.cpu_s / result.steps}
 
 
 def run_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None,

@@ -43,12 +43,15 @@ class GraphResult:
         message: The plant's final status message ("done" or the error).
         wall_s: Wall time from the plant's start to its end [s].
         steps: Control steps completed.
+        cpu_s: CPU time of the plant's process over the same span [s] (in the composed
+            layout: of every node); nan where unknown.
     """
 
     ok: bool
     message: str
     wall_s: float
     steps: int
+    cpu_s: float = float("nan")
 
 
 def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mcap",
@@ -139,11 +142,11 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
             if plant.outcome is None:
                 return GraphResult(False, f"timed out after {timeout_s:g} s", timeout_s,
                                    plant.k)
-            level, message, wall = plant.outcome
+            level, message, wall, cpu = plant.outcome
             if recorder is not None and recorder.errors:
                 return GraphResult(False, "recorder: " + "; ".join(recorder.errors), wall,
-                                   plant.k)
-            return GraphResult(level == DiagnosticStatus.OK, message, wall, plant.k)
+                                   plant.k, cpu)
+            return GraphResult(level == DiagnosticStatus.OK, message, wall, plant.k, cpu)
         finally:
             close_nodes(nodes)
 
@@ -205,7 +208,8 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
                                outcome.get("steps", -1))
         if not outcome:
             return GraphResult(False, "the plant exited without a final status", float("nan"), -1)
-        return GraphResult(outcome["ok"], outcome["message"], outcome["wall_s"], outcome["steps"])
+        return GraphResult(outcome["ok"], outcome["message"], outcome["wall_s"], outcome["steps"],
+                           outcome.get("cpu_s", float("nan")))
     finally:
         _stop(processes.values())
         files.close()

@@ -233,14 +233,16 @@ def graph_run(experiment_name: str, rate_hz: float, duration_s: float, record: b
 
 def overhead(experiment_name: str, rate_hz: float, duration_s: float,
              pairs: int) -> dict[str, Any]:
-    """Interleaved composed runs without and with recording; medians and the cost [%]."""
+    """Interleaved composed runs without and with recording; medians and the cost [%], by
+    real-time factor (wall clock) and by the process's CPU time per step (what recording
+    costs whatever else the machine runs: a shared machine's wall figures vary by more)."""
     import statistics
 
-    runs: dict[str, list[float]] = {"composed": [], "composed_recording": []}
+    layouts = ("composed", "composed_recording")
+    runs: dict[str, list[float]] = {layout: [] for layout in layouts}
+    cpu: dict[str, list[float]] = {layout: [] for layout in layouts}
     for i in range(pairs):
-        order = ("composed", "composed_recording") if i % 2 == 0 else \
-            ("composed_recording", "composed")
-        for layout in order:
+        for layout in layouts if i % 2 == 0 else layouts[::-1]:
             command = [sys.executable, "-m", _MODULE, "--graph-run", "--experiment",
                        experiment_name, "--rate", repr(rate_hz), "--duration", repr(duration_s)]
             if layout == "composed_recording":
@@ -250,11 +252,16 @@ def overhead(experiment_name: str, rate_hz: float, duration_s: float,
             if "error" in figures:
                 raise RuntimeError(f"{layout} run failed: {figures['error']}")
             runs[layout].append(figures["real_time_factor"])
+            cpu[layout].append(figures["cpu_us_per_step"])
     medians = {layout: statistics.median(values) for layout, values in runs.items()}
+    cpu_medians = {layout: statistics.median(values) for layout, values in cpu.items()}
     return {"experiment": experiment_name, "rate_hz": rate_hz, "duration_s": duration_s,
             "pairs": pairs, "runs": runs, "median_real_time_factor": medians,
             "recording_cost_pct": 100.0 * (1.0 - medians["composed_recording"]
-                                           / medians["composed"])}
+                                           / medians["composed"]),
+            "cpu_us_per_step": cpu, "median_cpu_us_per_step": cpu_medians,
+            "recording_cpu_cost_pct": 100.0 * (cpu_medians["composed_recording"]
+                                               / cpu_medians["composed"] - 1.0)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -284,8 +291,12 @@ def main(argv: list[str] | None = None) -> int:
         for layout, values in figures["runs"].items():
             print(f"{layout:<19} RTF {' '.join(f'{v:.3f}' for v in values)}  median "
                   f"{figures['median_real_time_factor'][layout]:.3f}")
+            print(f"{'':<19} CPU us/step "
+                  f"{' '.join(f'{v:.0f}' for v in figures['cpu_us_per_step'][layout])}  "
+                  f"median {figures['median_cpu_us_per_step'][layout]:.1f}")
         print(f"recording costs {figures['recording_cost_pct']:.1f} % of the composed real-time "
-              f"factor ({figures['experiment']}, {args.rate:g} Hz, {args.duration:g} s, "
+              f"factor and {figures['recording_cpu_cost_pct']:.1f} % more CPU per step "
+              f"({figures['experiment']}, {args.rate:g} Hz, {args.duration:g} s, "
               f"{args.overhead} interleaved pairs)")
         if args.json:
             args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -93,3 +93,7 @@ def reader_compatible_with(offered: list[QoSProfile], depth: int = LOOP_DEPTH) -
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if transient else DurabilityPolicy.VOLATILE,
     )
+
+# /joint_states as robot_state_publisher, RViz and Foxglove subscribe to it (rclpy's default
+# profile: reliable, volatile, depth 10); display only, so a late viewer simply joins.
+JOINT_STATES = QoSProfile(depth=10)

@@ -23,6 +23,9 @@ TRUTH_CHANNELS = (TRUTH_MOTOR_CURRENT, TRUTH_INTERNAL_FORCES, TRUTH_ENVIRONMENT_
 FORCE_SENSOR_WRENCH = "/pkm/sensors/{name}/wrench"  # geometry_msgs/WrenchStamped, measured
 CONTROLLER_STATE = "/pkm/controller/state"  # sensor_msgs/JointState: scheme internals (estimates)
 DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/DiagnosticArray, all nodes, low rate
+# sensor_msgs/JointState, plant -> RViz, Foxglove: every joint coordinate, active and passive
+# (exact, decimated: `joint_states_rate_hz`, 100 Hz by default)
+JOINT_STATES = "/joint_states"
 
 _COMMAND = {
     # sensor_msgs/JointState effort: N on prismatic, N*m on revolute actuators (as JointState

@@ -78,6 +78,11 @@ class PlantNode(Node):
         self.period_s = experiment.period_s
         self.n_steps = experiment.n_steps
         self.clock_every = max(1, round(self.clock_period_s * 1e9 / self.period_ns))
+        # /joint_states for RViz, Foxglove, robot_state_publisher: every joint coordinate at a
+        # low rate (not part of the loop, nor of the bag)
+        joint_states_hz = declare(self, "joint_states_rate_hz", 100.0, at_least(0.0))
+        self.joint_states_every = 0 if joint_states_hz == 0.0 else max(
+            1, round(1e9 / (joint_states_hz * self.period_ns)))
         self.k = 0
         self.started = False
         self.done = Future()
@@ -115,6 +120,11 @@ class PlantNode(Node):
         self._task_channel = None if pose_holds(task_names) else (
             LoopPublisher(self, JointState, topics.TRUTH_TASK, qos.LOOP, recording),
             cdr.JointStateCdr(task_names, len(task_names)))
+        joint_names = self.plant.joint_coordinate_names
+        self._joint_states_cdr = cdr.JointStateCdr(joint_names, len(joint_names),
+                                                   len(joint_names))
+        self._joint_states_pub = self.create_publisher(JointState, topics.JOINT_STATES,
+                                                       qos.JOINT_STATES)
         # measured force/torque sensor wrenches, published before the encoder state they go with
         self._wrench_channels = [
             (slice(6 * i, 6 * i + 6),
@@ -234,7 +244,7 @@ class PlantNode(Node):
             self.finish(OK, "done")
 
     def publish_state(self) -> None:
-        """Publish encoder state, truth and (decimated) /clock stamped t_k."""
+        """Publish encoder state, truth and (decimated) /clock and /joint_states stamped t_k."""
         t_ns = self.k * self.period_ns
         measurement = self.plant.measure()
         for part, publisher, writer in self._wrench_channels:
@@ -256,6 +266,11 @@ class PlantNode(Node):
             self.diagnostics.report(WARN, f"t = {t_ns * 1e-9:.6f} s: {event}", None, t_ns)
         if self.k % self.clock_every == 0 or self.k >= self.n_steps:
             self.clock_pub.publish(self._clock_cdr.serialize(t_ns))
+        if self.joint_states_every and (self.k % self.joint_states_every == 0 or
+                                        self.k >= self.n_steps):
+            position, velocity = self.plant.joint_coordinates()
+            self._joint_states_pub.publish(self._joint_states_cdr.serialize(
+                t_ns, position, velocity))
 
     def finish(self, level: bytes, message: str) -> None:
         """Report the end of the run (with its summary) and complete ``done``."""

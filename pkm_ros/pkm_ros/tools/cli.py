@@ -10,6 +10,7 @@
     pkm replay BAG [--rate R | --as-fast-as-possible] [--topics TOPIC...]
     pkm report BAG [--metrics-json PATH] [--plot PATH]
     pkm regress BAG --controller SCHEME|external|NODE [--experiment EXPERIMENT]
+    pkm reproduce [--seed NNN...] [--quick] [--out DIR] [--readme README.md]
 
 Errors in the input (unknown names and keys, malformed YAML, unstable gains, unreachable
 targets, a rate above MAX_RATE_HZ, a run too large for the memory, an output path that cannot
@@ -258,6 +259,28 @@ def _regress(args: argparse.Namespace) -> int:
     return regress_main(args)
 
 
+def _reproduce(args: argparse.Namespace) -> int:
+    from pkm_ros.tools.reproduce import reproduce
+    from pkm_ros.tools.reproduce_claims import load_seeds
+    from pkm_ros.tools.reproduce_readme import check_readme
+
+    seeds = load_seeds()
+    selected = args.seed or list(seeds)
+    for seed in selected:
+        if seed not in seeds:
+            raise ConfigError(f"--seed: unknown seed '{seed}' (expected one of "
+                              f"{', '.join(seeds)})")
+    report = named("--out", check_output_file, Path(args.out) / "report.json", (".json",))
+    readme = Path(args.readme) if args.readme else None
+    if readme is not None:
+        if args.quick or set(selected) != set(seeds):
+            raise ConfigError("--readme: the README's tables come from a full run of every "
+                              "seed (no --quick, no --seed)")
+        check_readme(readme)
+    with _output_folders(report):
+        return reproduce(list(dict.fromkeys(selected)), args.quick, report.parent, readme)
+
+
 def _add_bag_commands(sub: argparse._SubParsersAction) -> None:
     """``replay``, ``report`` and ``regress``: what a recorded bag is good for."""
     from pkm_ros.bags.arguments import add_regress_arguments, add_replay_arguments
@@ -328,6 +351,19 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--only", nargs="+", default=[], help="entries of config/bench.yaml")
     bench.set_defaults(handler=_bench)
     _add_bag_commands(sub)
+    reproduce = sub.add_parser("reproduce", help="run every seed's experiments, decide each "
+                                                 "claim, write the report")
+    reproduce.add_argument("--seed", nargs="+", metavar="NNN",
+                           help="seeds to reproduce (default: all; ../shared/seeds/README.md)")
+    reproduce.add_argument("--quick", action="store_true",
+                           help="shorter runs; the claims they cannot decide are listed as "
+                                "skipped")
+    reproduce.add_argument("--out", default="runs/reproduce",
+                           help="folder of report.md, report.json and the PNGs")
+    reproduce.add_argument("--readme", metavar="README.md",
+                           help="rewrite the tables between the reproduce markers of this "
+                                "file (full run of every seed only)")
+    reproduce.set_defaults(handler=_reproduce)
     return parser
 
 

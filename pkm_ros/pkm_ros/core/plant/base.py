@@ -52,6 +52,15 @@ class Plant(ABC):
         """Exact state for metrics only."""
 
     @property
+    @abstractmethod
+    def joint_coordinate_names(self) -> tuple[str, ...]:
+        """Names of every joint coordinate, active and passive (`joint_coordinates`)."""
+
+    @abstractmethod
+    def joint_coordinates(self) -> tuple[np.ndarray, np.ndarray]:
+        """Exact position and velocity of every joint coordinate, for display only."""
+
+    @property
     def max_loop_closure_gap_m(self) -> float:
         """Largest loop-closure gap over every sample so far [m]."""
         return 0.0

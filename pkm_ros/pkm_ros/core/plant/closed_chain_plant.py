@@ -203,6 +203,7 @@ class ClosedChainPlant(Plant):
         self.parts = parts
         self.n_actuators = n = len(mechanism.actuator_names)
         self.chain = ClosedChain(model, mechanism.constraints, integrator)
+        self._neutral_q = pin.neutral(model)
         ids = mechanism.joint_ids()
         self._v_indices = np.array([model.joints[j].idx_v for j in ids])
         self._q_index = _as_slice(np.array([model.joints[j].idx_q for j in ids]))
@@ -515,6 +516,26 @@ class ClosedChainPlant(Plant):
             if self._wrenches or self._contacts else np.zeros(0),
             sensor_wrench=self._sensor_wrench().copy() if self.sensors else np.zeros(0),
         )
+
+    @property
+    def joint_coordinate_names(self) -> tuple[str, ...]:
+        """One name per velocity coordinate of the chain, active and passive joints alike:
+        a one-DoF joint's own name, ``<joint>/<k>`` for the k-th coordinate of a multi-DoF
+        one (universal, translation, free flyer)."""
+        model = self.chain.model
+        names: list[str] = []
+        for joint, name in zip(model.joints[1:], list(model.names)[1:]):
+            names += [name] if joint.nv == 1 else [f"{name}/{k}" for k in range(joint.nv)]
+        return tuple(names)
+
+    def joint_coordinates(self) -> tuple[np.ndarray, np.ndarray]:
+        """Exact position and velocity of every joint coordinate (`joint_coordinate_names`),
+        for display only: the position is Pinocchio's difference from the neutral
+        configuration (the joint value itself for one-DoF joints, universal and translation
+        joints; the SE(3) log for a free flyer) [m or rad], the velocity the chain's
+        [m/s or rad/s]."""
+        chain = self.chain
+        return pin.difference(chain.model, self._neutral_q, chain.q), chain.v.copy()
 
     @property
     def max_loop_closure_gap_m(self) -> float:

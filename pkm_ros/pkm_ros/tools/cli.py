@@ -141,6 +141,21 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _params(args: argparse.Namespace) -> int:
+    from pkm_ros.core.experiment import load_experiment
+    from pkm_ros.tools.params import parameter_files, write_parameter_files
+
+    out = named("--out", check_new_directory, args.out)
+    bag = named("--bag", check_new_directory, args.bag) if args.bag else None
+    _check_timing_flags(args)
+    experiment = _overridden(load_experiment(args.experiment), args.rate, args.duration)
+    files = parameter_files(experiment, None if bag is None else bag.absolute(),
+                            tuple(args.external_controller))
+    for node, path in write_parameter_files(files, out).items():
+        print(f"{node}: {path}")
+    return 0
+
+
 def _with_gcode(experiment: Experiment, file: str, workdir: Path, keep_hold: bool
                 ) -> Experiment:
     """``run --gcode``: the experiment running ``file``, written to ``workdir`` for the nodes.
@@ -325,6 +340,17 @@ def build_parser() -> argparse.ArgumentParser:
                           "of the experiment's; the graph waits for it (README: Bring your "
                           "own controller)")
     run.set_defaults(handler=_run)
+    params = sub.add_parser("params", help="write the ROS parameter file of each node of an "
+                                           "experiment (for ros2 run, containers, launchers)")
+    params.add_argument("experiment", help="name in config/experiments or a YAML path")
+    params.add_argument("--out", required=True, help="directory to create for the files")
+    params.add_argument("--rate", type=float, help="control rate [Hz] (default: the "
+                                                   "experiment's)")
+    params.add_argument("--duration", type=float, help="simulated time [s]")
+    params.add_argument("--bag", help="the recorder's bag directory (default: no recorder)")
+    params.add_argument("--external-controller", metavar="NODE", action="append", default=[],
+                        help="your controller node instead of the experiment's (repeatable)")
+    params.set_defaults(handler=_params)
     path = sub.add_parser("path", help="resample a G-code program as an experiment would run "
                                        "it, without running a robot")
     path.add_argument("file", metavar="FILE.nc", help="G-code program")

@@ -13,12 +13,14 @@ SHORT = "G21 G90\nG1 X5 A5 F600\nG1 X10 A5 C-1\n"  # 1.4 s of motion
 
 def test_compare_shows_what_the_regularisation_is_for(tmp_path: Path) -> None:
     """Over the first 0.5 s of the finishing pass the unregularised integral builds a
-    null-space force of kN that PIDFF keeps at round-off, with Table 3 printed beside both."""
+    null-space force of kN that PIDFF keeps at round-off; Table 3 is withheld (a shortened
+    run is not the paper's program)."""
     out = pkm("compare", "arrow_pyramid_pid_noreg_pass", "arrow_pyramid_pidff_pass", "--layout",
               "core", "--duration", "0.5", "--json", "c.json", cwd=tmp_path, timeout_s=600.0)
     assert out.returncode == 0, out.stderr
-    assert "seed 002 Table 3 (paper: experimental, whole program)" in out.stdout
-    assert "paper (seed 002 Table 3)             7.0574e-06" in out.stdout
+    assert "seed 002 Table 3" not in out.stdout
+    assert "(paper figures not shown: arrow_pyramid_pid_noreg_pass, arrow_pyramid_pidff_pass " \
+        "shortened by --duration)" in out.stdout
     results = json.loads((tmp_path / "c.json").read_text())
     noreg, pidff = results["arrow_pyramid_pid_noreg_pass"], results["arrow_pyramid_pidff_pass"]
     assert noreg["peak_module_integral_null"] > 1000.0

@@ -12,11 +12,14 @@ CONFIG = Path(__file__).resolve().parents[2] / "config" / "experiments"
 
 
 def test_veloce_comparison_prints_table_2_and_writes_json(tmp_path: Path, ros_domain: int) -> None:
-    """Two VELOCE schemes over the first moves: rmse keys per experiment, ranking line, PNG."""
+    """Two VELOCE schemes over the first moves: rmse keys per experiment, PNG, and no Table 2
+    beside runs that --duration shortened (they are not the paper's experiment)."""
     out = pkm("compare", "veloce_p2p_pd", "veloce_p2p_affpd", "--layout", "core", "--duration",
               "0.6", "--json", "c.json", "--plot", "c.png", cwd=tmp_path, timeout_s=600.0)
     assert out.returncode == 0, out.stderr
-    assert "seed 004 Table 2 comparison" in out.stdout
+    assert "seed 004 Table 2 comparison" not in out.stdout
+    assert "(paper figures not shown: veloce_p2p_pd, veloce_p2p_affpd shortened by --duration)" \
+        in out.stdout
     results = json.loads((tmp_path / "c.json").read_text())
     assert set(results) == {"veloce_p2p_pd", "veloce_p2p_affpd"}
     assert results["veloce_p2p_affpd"]["rmse_t_cm"] < results["veloce_p2p_pd"]["rmse_t_cm"]

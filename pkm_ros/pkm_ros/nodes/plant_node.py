@@ -83,6 +83,9 @@ class PlantNode(Node):
         joint_states_hz = declare(self, "joint_states_rate_hz", 100.0, at_least(0.0))
         self.joint_states_every = 0 if joint_states_hz == 0.0 else max(
             1, round(1e9 / (joint_states_hz * self.period_ns)))
+        # viewers that must see /joint_states from step 0 (it is VOLATILE, as viewers expect)
+        self.min_joint_states_subscribers = declare(self, "min_joint_states_subscribers", 0,
+                                                    at_least(0))
         self.k = 0
         self.started = False
         self.done = Future()
@@ -178,6 +181,8 @@ class PlantNode(Node):
                     self.min_state_subscribers and \
                     self.diagnostics.publisher.get_subscription_count() >= \
                     self.min_diagnostics_subscribers and \
+                    self._joint_states_pub.get_subscription_count() >= \
+                    self.min_joint_states_subscribers and \
                     (self._recording is None or self._recording.ready()) and \
                     all(self._alive[name] for name in self._awaited):
                 self.started = True

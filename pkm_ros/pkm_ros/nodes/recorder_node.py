@@ -174,14 +174,17 @@ class RecorderNode(Node):
             infos = self.get_publishers_info_by_topic(topic)
             if len(infos) > local:
                 self._subscribe(topic, [info.qos_profile for info in infos])
-        for info in self.get_publishers_info_by_topic(self.command_topic):
-            if info.node_name != UNKNOWN_NODE:  # DDS knows the endpoint before its node name
-                self._command_nodes.add(info.node_name)
+        self._note_command_nodes()
         started = topics.ENCODER_STATE in self._bag_subscriptions or \
             (self.in_process and self.ready())
         if started and self._discovery_timer.timer_period_ns < DISCOVERY_PERIOD_S[1] * 1e9:
             self.destroy_timer(self._discovery_timer)
             self._discovery_timer = self.create_timer(DISCOVERY_PERIOD_S[1], self.on_discovery)
+
+    def _note_command_nodes(self) -> None:
+        for info in self.get_publishers_info_by_topic(self.command_topic):
+            if info.node_name != UNKNOWN_NODE:  # DDS knows the endpoint before its node name
+                self._command_nodes.add(info.node_name)
 
     def _subscribe(self, topic: str, offered: list[Any]) -> None:
         # the DDS subscription also receives this process's publishers: stop their hand-over
@@ -288,6 +291,8 @@ class RecorderNode(Node):
         if not self.closed:
             self.closed = True
             self._check_commands_complete()
+            # a node name DDS learnt after the last look (a short run on a loaded machine)
+            self._note_command_nodes()
             self.writer.custom_data[COMMAND_PUBLISHERS] = ",".join(sorted(self._command_nodes))
             if self.errors:
                 self.writer.custom_data[RECORDING_ERRORS] = "; ".join(self.errors)

@@ -20,7 +20,5 @@ timing: lockstep
 metrics:
   settling_band_m: 1.0e-5       # seed 001 section V: +-10 um required end-point accuracy
   endpoint_window_s: 0.010      # end-point error = largest |error| over the last 10 ms
-paper:                          # seed 001 Table II (planar manipulator, PID computed torque, by laser)
-  source: "seed 001 Table II, experimental (laser), PID computed torque"
-  settling_time_ms: {x: 34.4, y: 36.8}
-  endpoint_error_um: {x: 1.82, y: 2.73}
+# No paper block: seed 001 Table II measures the paper's PID computed torque
+# (planar_p2p_computed_torque), not this scheme, so its figures are not printed beside it.

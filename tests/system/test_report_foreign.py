@@ -20,15 +20,16 @@ from support import pkm
 REPO = Path(__file__).resolve().parents[2]
 REFERENCE = REPO / "bags" / "planar_p2p_pid"  # partial: 100 of the run's steps
 MULTI = REPO / "bags" / "arrow_pyramid_pidff_pass"  # module_controller + turntable_controller
-PAPER_TITLE = "planar_p2p_pid (paper figures: seed 001 Table II"
+PAPER_TITLE = "planar_p2p_computed_torque (paper figures: seed 001 Table II"
 PUBLISHERS = "pkm/command_publishers"
 
 
 @pytest.fixture(scope="module")
 def complete(tmp_path_factory: pytest.TempPathFactory, module_ros_domain: int) -> Path:
-    """A complete planar_p2p_pid run (the reference bags are partial: no paper block)."""
+    """A complete run of the experiment Table II is for (the reference bags are partial: no
+    paper figures)."""
     root = tmp_path_factory.mktemp("report_foreign")
-    out = pkm("run", "planar_p2p_pid", "--bag", "bag", cwd=root)
+    out = pkm("run", "planar_p2p_computed_torque", "--bag", "bag", cwd=root)
     assert out.returncode == 0, out.stderr
     return root / "bag"
 
@@ -204,7 +205,8 @@ def test_paper_figures_only_for_a_run_of_the_experiments_own_controller(
         assert PAPER_TITLE in out
         assert re.search(r"^metric +ours +paper", out, re.MULTILINE)
     else:
-        assert f"planar_p2p_pid (paper figures not shown: {reason})" in out.splitlines()
+        assert f"planar_p2p_computed_torque (paper figures not shown: {reason})" in \
+            out.splitlines()
         assert PAPER_TITLE not in out
         assert not re.search(r"^metric +ours +paper", out, re.MULTILINE)
 
@@ -222,7 +224,8 @@ def test_the_cli_report_of_a_foreign_run_is_labelled_end_to_end(
     copy_with_publishers(complete, tmp_path / "bag", "my_pd")
     out = pkm("report", "bag", cwd=tmp_path)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.startswith("planar_p2p_pid: planar2dof, driven by my_pd (not the "
-                                 "experiment's pid), 2000 Hz, 400 steps recorded")
+    assert out.stdout.startswith("planar_p2p_computed_torque: planar2dof, driven by my_pd (not "
+                                 "the experiment's computed_torque), 2000 Hz, 400 steps "
+                                 "recorded")
     assert "\nrejected commands: 0\n" in out.stdout
     assert PAPER_TITLE not in out.stdout

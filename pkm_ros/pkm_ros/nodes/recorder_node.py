@@ -291,8 +291,10 @@ class RecorderNode(Node):
         if not self.closed:
             self.closed = True
             self._check_commands_complete()
-            # a node name DDS learnt after the last look (a short run on a loaded machine)
-            self._note_command_nodes()
+            # a node name DDS learnt after the last look (a short run on a loaded machine);
+            # after SIGINT the context is already shut down and the graph cannot be asked
+            if self.context.ok():
+                self._note_command_nodes()
             self.writer.custom_data[COMMAND_PUBLISHERS] = ",".join(sorted(self._command_nodes))
             if self.errors:
                 self.writer.custom_data[RECORDING_ERRORS] = "; ".join(self.errors)

@@ -16,7 +16,13 @@
 #   quick: false -> skipped by --quick (the shorter window cannot decide it); calibrated / experimental: why
 #   sweep: the experiment's main free parameter (reproduce.py applies it), values over the stated range; quick_values
 #          for --quick (absent: skipped by --quick)
+# calibrated: experiments whose agreement with the paper was calibrated in (printed "calibrated" wherever their
+#   figures stand beside the paper's: here, `pkm compare`, `pkm run`, `pkm report`).
 # The expected outcomes are in expected.yaml, beside this file.
+calibrated:
+  veloce_p2p_pd: "the VELOCE parameter set (notes pkm-parameters.md) was chosen so that PD's RMSE matches Table 2"
+  veloce_p2p_pid: "same parameter set, calibrated on PD: agreement with Table 2 is not independent confirmation"
+  veloce_p2p_npd: "same parameter set, calibrated on PD: agreement with Table 2 is not independent confirmation"
 seeds:
   "000":
     title: "Stewart-Gough platform, cascade PID with and without the eq 50 compensator"
@@ -142,6 +148,7 @@ seeds:
         experiment: h4_sphere_circle_id
         metric: "max_error_w_mm.xw"
         paper_key: "max_error_w_mm.xw"
+        quick: false
         experimental: "seed 003 reports the bound measured on the real H-4"
       - id: h4_test1_orientation_below_0p12deg
         text: "Test 1: the largest tool orientation error is below 0.12 deg."
@@ -149,6 +156,7 @@ seeds:
         experiment: h4_sphere_circle_id
         metric: max_error_orientation_deg
         paper_key: max_error_orientation_deg
+        quick: false
         experimental: "seed 003 reports the bound measured on the real H-4"
       - id: h4_test2_ratio_xw
         text: "Test 2: the motion force/deviation ratio in Xw matches the seed's 6.6 N/mm within 20 %."

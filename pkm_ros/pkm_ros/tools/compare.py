@@ -15,14 +15,16 @@ from pkm_ros.core.capabilities import ComparingMetricSet, ComparisonFigureMetric
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.experiment import load_experiment
 from pkm_ros.core.metrics import experiment_metrics, metric_set
-from pkm_ros.tools.report import flatten, format_rows
+from pkm_ros.tools.report import calibrated_line, flatten, format_rows
+from pkm_ros.tools.reproduce_claims import is_experimental
 from pkm_ros.tools.run import Execution, execute
 
 
 def compare(names: list[str], layout: str = "composed", json_path: Path | None = None,
             plot_path: Path | None = None, duration_s: float | None = None) -> dict[str, Any]:
     """Run each experiment, print the comparison, write JSON and figure; return the metrics."""
-    experiments = [load_experiment(n).with_overrides(duration_s=duration_s) for n in names]
+    originals = [load_experiment(n) for n in names]
+    experiments = [e.with_overrides(duration_s=duration_s) for e in originals]
     kinds = {e.metrics.get("kind", "p2p") for e in experiments}
     if len(kinds) != 1:
         raise ConfigError(f"compare: experiments use different metric sets ({', '.join(kinds)})")
@@ -42,9 +44,20 @@ def compare(names: list[str], layout: str = "composed", json_path: Path | None =
     keys = list(dict.fromkeys(k for f in flat.values() for k in f))
     rows = [("metric", *results)] + [(k, *(f.get(k) for f in flat.values())) for k in keys]
     print(format_rows(rows))
-    if isinstance(module, ComparingMetricSet):
+    # The paper's figures stand only beside complete runs of the papers' own experiments.
+    shortened = [e.name for e, o in zip(experiments, originals) if e.duration_s != o.duration_s]
+    if shortened:
+        print(f"(paper figures not shown: {', '.join(shortened)} shortened by --duration)")
+    elif isinstance(module, ComparingMetricSet):
         for line in module.compare_lines(list(results), results, experiments):
             print(line)
+        for experiment in experiments:
+            calibrated = calibrated_line(experiment.name)
+            if calibrated:
+                print(calibrated)
+            if is_experimental(experiment.paper):
+                print(f"experimental: the paper's figures beside {experiment.name} were "
+                      f"measured on hardware ({experiment.paper['source']})")
     if json_path is not None:
         json_path.write_text(json.dumps(results, indent=2) + "\n")
     if plot_path is not None:

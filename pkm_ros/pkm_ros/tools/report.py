@@ -74,9 +74,21 @@ def metrics_table(title: str, metrics: dict[str, Any], paper: dict[str, Any] | N
     ours = flatten(metrics)
     if paper is None:
         return title + "\n" + format_rows([("metric", "ours"), *ours.items()])
-    theirs = flatten(paper)
-    rows = [("metric", "ours", "paper")] + [(k, v, theirs.get(k)) for k, v in ours.items()]
+    from pkm_ros.tools.reproduce_claims import is_experimental
+
+    theirs = flatten({k: v for k, v in paper.items() if k != "source"})
+    header = "paper (experimental)" if is_experimental(paper) else "paper"
+    rows = [("metric", "ours", header)] + [(k, v, theirs.get(k)) for k, v in ours.items()]
     return title + "\n" + format_rows(rows)
+
+
+def calibrated_line(name: str) -> str | None:
+    """``calibrated: why`` for an experiment whose agreement with the paper was calibrated in
+    (config/reproduce/claims.yaml), else None."""
+    from pkm_ros.tools.reproduce_claims import calibrated_experiments
+
+    why = calibrated_experiments().get(name)
+    return f"calibrated: {name}'s agreement with the paper ({why})" if why else None
 
 
 def _s(value: float) -> str:
@@ -127,6 +139,9 @@ def print_metrics(experiment: Experiment, trajectory: ReferenceTrajectory, recor
         source = experiment.paper.get("source", "the paper")
         print(metrics_table(f"{experiment.name} (paper figures: {source})", metrics,
                             experiment.paper))
+        calibrated = calibrated_line(experiment.name)
+        if calibrated:
+            print(calibrated)
     else:
         print(metrics_table(f"{experiment.name} (no paper figures for this experiment)",
                             metrics, None))

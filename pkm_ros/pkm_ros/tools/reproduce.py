@@ -184,7 +184,7 @@ def reproduce(selected: list[str], quick: bool, out: Path, readme: Path | None =
 
 
 def _agrees(row: dict[str, Any], want: dict[str, Any] | None) -> bool:
-    if not want or want.get("outcome") != row["outcome"]:
+    if not isinstance(want, dict) or want.get("outcome") != row["outcome"]:
         return False
     figure, expected = row["figure"], want.get("figure")
     if expected is None or math.isnan(figure):

@@ -67,6 +67,17 @@ class Verdict:
         return "PASS" if self.holds else "FAIL"
 
 
+def calibrated_experiments() -> dict[str, str]:
+    """claims.yaml's ``calibrated``: experiment name -> why its paper agreement is calibrated."""
+    data = yaml.safe_load((reproduce_dir() / "claims.yaml").read_text())
+    return dict(data.get("calibrated") or {})
+
+
+def is_experimental(paper: dict[str, Any]) -> bool:
+    """The paper's figures were measured on hardware (its ``source`` says experimental)."""
+    return "experimental" in str(paper.get("source", "")).lower()
+
+
 def load_seeds() -> dict[str, dict[str, Any]]:
     """claims.yaml's ``seeds`` mapping, its claims as `Claim`s (under ``claims``).
 

@@ -108,6 +108,8 @@ def expected_rows(claims: list[Claim], expected: dict[str, dict[str, Any]]) -> l
     rows = []
     for claim in claims:
         full = expected[claim.id]["full"]
+        if not isinstance(full, dict):  # no full run recorded yet: said so, not invented
+            full = {"outcome": "not recorded", "figure": float("nan"), "tolerance": "-"}
         rows.append({"seed": claim.seed, "id": claim.id, "text": claim.text,
                      "outcome": full["outcome"], "figure": float(full["figure"]),
                      "tolerance": full["tolerance"], "calibrated": claim.calibrated or None,

@@ -25,10 +25,7 @@ rosbag2_bagfile_information:
       command_delay_steps: 0
       timing: lockstep
       metrics: {settling_band_m: 1.0e-05, endpoint_window_s: 0.01}
-      paper:
-        source: seed 001 Table II, experimental (laser), PID computed torque
-        settling_time_ms: {x: 34.4, y: 36.8}
-        endpoint_error_um: {x: 1.82, y: 2.73}
+      paper: {}
     pkm/robot: planar2dof
   duration:
     nanoseconds: 50000000

@@ -278,9 +278,10 @@ class PlantNode(Node):
                 t_ns, position, velocity))
 
     def finish(self, level: bytes, message: str) -> None:
-        """Report the end of the run (with its summary) and complete ``done``."""
+        """Report the end of the run (with its summary) and complete ``done``. The summary
+        holds sim-time figures only, so a bag of the run is the same bytes every time (the
+        wall and CPU times go to ``outcome``, printed for a supervisor)."""
         self.diagnostics.report(level, message, {
-            "wall_s": f"{time.perf_counter() - self._wall_start:.6f}",
             "final_stamp_ns": str(self.k * self.period_ns),
             "steps": str(self.k),
             "rejected_commands": str(self.rejected_commands),

@@ -4,7 +4,7 @@ rosbag2_bagfile_information:
   custom_data:
     pkm/command_publishers: module_controller,turntable_controller
     pkm/contract_version: '2'
-    pkm/experiment: /work/main/config/experiments/arrow_pyramid_pidff_pass.yaml
+    pkm/experiment: arrow_pyramid_pidff_pass
     pkm/experiment_yaml: |
       # Embedded by the pkm recorder from /work/main/config/experiments/arrow_pyramid_pidff_pass.yaml, as run (overrides applied, gains inlined).
       name: arrow_pyramid_pidff_pass

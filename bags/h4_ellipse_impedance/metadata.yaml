@@ -4,7 +4,7 @@ rosbag2_bagfile_information:
   custom_data:
     pkm/command_publishers: controller
     pkm/contract_version: '2'
-    pkm/experiment: /work/main/config/experiments/h4_ellipse_impedance.yaml
+    pkm/experiment: h4_ellipse_impedance
     pkm/experiment_yaml: |
       # Embedded by the pkm recorder from /work/main/config/experiments/h4_ellipse_impedance.yaml, as run (overrides applied, gains inlined).
       name: h4_ellipse_impedance

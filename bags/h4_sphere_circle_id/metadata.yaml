@@ -4,7 +4,7 @@ rosbag2_bagfile_information:
   custom_data:
     pkm/command_publishers: controller
     pkm/contract_version: '2'
-    pkm/experiment: /work/main/config/experiments/h4_sphere_circle_id.yaml
+    pkm/experiment: h4_sphere_circle_id
     pkm/experiment_yaml: |
       # Embedded by the pkm recorder from /work/main/config/experiments/h4_sphere_circle_id.yaml, as run (overrides applied, gains inlined).
       name: h4_sphere_circle_id

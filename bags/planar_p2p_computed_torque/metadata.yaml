@@ -4,7 +4,7 @@ rosbag2_bagfile_information:
   custom_data:
     pkm/command_publishers: controller
     pkm/contract_version: '2'
-    pkm/experiment: /work/main/config/experiments/planar_p2p_computed_torque.yaml
+    pkm/experiment: planar_p2p_computed_torque
     pkm/experiment_yaml: |
       # Embedded by the pkm recorder from /work/main/config/experiments/planar_p2p_computed_torque.yaml, as run (overrides applied, gains inlined).
       name: planar_p2p_computed_torque

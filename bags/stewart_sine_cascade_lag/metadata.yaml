@@ -4,7 +4,7 @@ rosbag2_bagfile_information:
   custom_data:
     pkm/command_publishers: controller
     pkm/contract_version: '2'
-    pkm/experiment: /work/main/config/experiments/stewart_sine_cascade_lag.yaml
+    pkm/experiment: stewart_sine_cascade_lag
     pkm/experiment_yaml: |
       # Embedded by the pkm recorder from /work/main/config/experiments/stewart_sine_cascade_lag.yaml, as run (overrides applied, gains inlined).
       name: stewart_sine_cascade_lag

@@ -4,7 +4,7 @@ rosbag2_bagfile_information:
   custom_data:
     pkm/command_publishers: controller
     pkm/contract_version: '2'
-    pkm/experiment: /work/main/config/experiments/veloce_p2p_apd.yaml
+    pkm/experiment: veloce_p2p_apd
     pkm/experiment_yaml: |
       # Embedded by the pkm recorder from /work/main/config/experiments/veloce_p2p_apd.yaml, as run (overrides applied, gains inlined).
       name: veloce_p2p_apd

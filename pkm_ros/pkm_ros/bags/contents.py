@@ -22,7 +22,8 @@ import yaml
 from pkm_interfaces_py import topics
 from pkm_interfaces_py.channels import CONTRACT_VERSION
 from pkm_ros.bags.reader import BagError, custom_data, messages, open_reader
-from pkm_ros.core.experiment import Experiment, load_experiment
+from pkm_ros.core.errors import ConfigError
+from pkm_ros.core.experiment import Experiment, load_experiment, shipped_name
 
 EXPERIMENT_PATH = "pkm/experiment"
 EXPERIMENT_YAML = "pkm/experiment_yaml"
@@ -58,8 +59,10 @@ def embedded_experiment_yaml(experiment: Experiment) -> str:
 
 
 def experiment_custom_data(experiment: Experiment, robot_name: str) -> dict[str, str]:
-    """The rosbag2 custom data the recorder stores."""
-    path = str(experiment.source.resolve()) if experiment.source is not None else ""
+    """The rosbag2 custom data the recorder stores: a shipped experiment by name (so that a
+    bag does not depend on where pkm is installed), another by its absolute path."""
+    path = shipped_name(experiment) or (
+        str(experiment.source.resolve()) if experiment.source is not None else "")
     return {EXPERIMENT_PATH: path, ROBOT: robot_name,
             EXPERIMENT_YAML: embedded_experiment_yaml(experiment),
             CONTRACT: CONTRACT_VERSION}
@@ -93,10 +96,14 @@ def bag_experiment(bag: Path, workdir: Path) -> tuple[Experiment, Path]:
     if not source:
         raise BagError(f"bag {bag} names no experiment (custom_data {EXPERIMENT_PATH} is "
                        "missing): was it recorded by pkm?")
-    if not Path(source).is_file():
+    named = Path(source).suffix not in (".yaml", ".yml") and os.sep not in source
+    if not named and not Path(source).is_file():
         raise BagError(f"bag {bag}: its experiment file {source} no longer exists (and the "
                        "bag embeds no copy)")
-    experiment = load_experiment(source)
+    try:
+        experiment = load_experiment(source)
+    except ConfigError as error:
+        raise BagError(f"bag {bag}: its experiment {source}: {error}") from None
     status = final_status(bag)
     steps, final = int(status.get("steps", "0")), int(status.get("final_stamp_ns", "0"))
     if steps > 0 and final > 0:

@@ -296,6 +296,18 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
     )
 
 
+def shipped_name(experiment: Experiment) -> str | None:
+    """The experiment's name when it is that of config/experiments (found by name wherever
+    pkm is installed: another clone, a container), else None."""
+    if experiment.source is None:
+        return None
+    try:
+        same = resolve("experiments", experiment.name).resolve() == experiment.source.resolve()
+    except (OSError, ConfigError):
+        return None
+    return experiment.name if same else None
+
+
 def _required(data: dict[str, Any], key: str, where: str, check: Any) -> Any:
     """``check(data[key])``, naming ``where.key`` (missing, or breaking the rule)."""
     if key not in data:

@@ -9,8 +9,7 @@ from typing import Any
 
 import yaml
 
-from pkm_ros.core.errors import PkmError
-from pkm_ros.core.experiment import Experiment
+from pkm_ros.core.experiment import Experiment, shipped_name
 from pkm_ros.tools.graph import node_parameters
 
 
@@ -19,7 +18,7 @@ def parameter_files(experiment: Experiment, bag: Path | None,
     """The text of each node's parameter file, by node name (the processes layout's
     parameters: each node in its own process, the recorder writing ``bag``)."""
     files = {}
-    shipped = _shipped_name(experiment)
+    shipped = shipped_name(experiment)
     for node, params in node_parameters(experiment, bag,
                                         external_controllers=external_controllers).items():
         if shipped is not None:
@@ -29,18 +28,6 @@ def parameter_files(experiment: Experiment, bag: Path | None,
                                   for k, v in params.items() if v != []}
         files[node] = yaml.safe_dump({node: {"ros__parameters": values}}, sort_keys=False)
     return files
-
-
-def _shipped_name(experiment: Experiment) -> str | None:
-    """The experiment's name when it is one of config/experiments (found by name wherever pkm
-    is installed, a container included), else None (its absolute path is used)."""
-    from pkm_ros.core.config import resolve
-
-    try:
-        same = resolve("experiments", experiment.name).resolve() == experiment.source.resolve()
-    except (OSError, ValueError, PkmError):
-        return None
-    return experiment.name if same else None
 
 
 def write_parameter_files(files: dict[str, str], out: Path) -> dict[str, Path]:

@@ -6,7 +6,7 @@ rosbag2_bagfile_information:
     pkm/contract_version: '2'
     pkm/experiment: arrow_pyramid_pidff_pass
     pkm/experiment_yaml: |
-      # Embedded by the pkm recorder from /work/main/config/experiments/arrow_pyramid_pidff_pass.yaml, as run (overrides applied, gains inlined).
+      # Embedded by the pkm recorder from arrow_pyramid_pidff_pass, as run (overrides applied, gains inlined).
       name: arrow_pyramid_pidff_pass
       robot: arrow
       controllers:

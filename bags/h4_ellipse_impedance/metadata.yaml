@@ -6,7 +6,7 @@ rosbag2_bagfile_information:
     pkm/contract_version: '2'
     pkm/experiment: h4_ellipse_impedance
     pkm/experiment_yaml: |
-      # Embedded by the pkm recorder from /work/main/config/experiments/h4_ellipse_impedance.yaml, as run (overrides applied, gains inlined).
+      # Embedded by the pkm recorder from h4_ellipse_impedance, as run (overrides applied, gains inlined).
       name: h4_ellipse_impedance
       robot: h4_workpiece
       controller:

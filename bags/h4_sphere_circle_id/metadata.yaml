@@ -6,7 +6,7 @@ rosbag2_bagfile_information:
     pkm/contract_version: '2'
     pkm/experiment: h4_sphere_circle_id
     pkm/experiment_yaml: |
-      # Embedded by the pkm recorder from /work/main/config/experiments/h4_sphere_circle_id.yaml, as run (overrides applied, gains inlined).
+      # Embedded by the pkm recorder from h4_sphere_circle_id, as run (overrides applied, gains inlined).
       name: h4_sphere_circle_id
       robot: h4
       controller:

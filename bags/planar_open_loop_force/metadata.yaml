@@ -6,7 +6,7 @@ rosbag2_bagfile_information:
     pkm/contract_version: '2'
     pkm/experiment: planar_open_loop_force
     pkm/experiment_yaml: |
-      # Embedded by the pkm recorder from /work/main/config/experiments/planar_open_loop_force.yaml, as run (overrides applied, gains inlined).
+      # Embedded by the pkm recorder from planar_open_loop_force, as run (overrides applied, gains inlined).
       name: planar_open_loop_force
       robot: planar2dof
       controller:

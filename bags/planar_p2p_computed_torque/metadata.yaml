@@ -6,7 +6,7 @@ rosbag2_bagfile_information:
     pkm/contract_version: '2'
     pkm/experiment: planar_p2p_computed_torque
     pkm/experiment_yaml: |
-      # Embedded by the pkm recorder from /work/main/config/experiments/planar_p2p_computed_torque.yaml, as run (overrides applied, gains inlined).
+      # Embedded by the pkm recorder from planar_p2p_computed_torque, as run (overrides applied, gains inlined).
       name: planar_p2p_computed_torque
       robot: planar2dof
       controller:

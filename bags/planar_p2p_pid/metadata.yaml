@@ -6,7 +6,7 @@ rosbag2_bagfile_information:
     pkm/contract_version: '2'
     pkm/experiment: planar_p2p_pid
     pkm/experiment_yaml: |
-      # Embedded by the pkm recorder from /work/main/config/experiments/planar_p2p_pid.yaml, as run (overrides applied, gains inlined).
+      # Embedded by the pkm recorder from planar_p2p_pid, as run (overrides applied, gains inlined).
       name: planar_p2p_pid
       robot: planar2dof
       controller:

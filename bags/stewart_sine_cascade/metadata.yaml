@@ -6,7 +6,7 @@ rosbag2_bagfile_information:
     pkm/contract_version: '2'
     pkm/experiment: stewart_sine_cascade
     pkm/experiment_yaml: |
-      # Embedded by the pkm recorder from /work/main/config/experiments/stewart_sine_cascade.yaml, as run (overrides applied, gains inlined).
+      # Embedded by the pkm recorder from stewart_sine_cascade, as run (overrides applied, gains inlined).
       name: stewart_sine_cascade
       robot: stewart
       controller:

@@ -6,7 +6,7 @@ rosbag2_bagfile_information:
     pkm/contract_version: '2'
     pkm/experiment: veloce_p2p_apd_payload
     pkm/experiment_yaml: |
-      # Embedded by the pkm recorder from /work/main/config/experiments/veloce_p2p_apd_payload.yaml, as run (overrides applied, gains inlined).
+      # Embedded by the pkm recorder from veloce_p2p_apd_payload, as run (overrides applied, gains inlined).
       name: veloce_p2p_apd_payload
       robot: veloce_payload_1kg
       controller:

@@ -53,7 +53,9 @@ def embedded_experiment_yaml(experiment: Experiment) -> str:
         "metrics": dict(experiment.metrics),
         "paper": dict(experiment.paper),
     }
-    source = f" from {experiment.source.resolve()}" if experiment.source is not None else ""
+    origin = shipped_name(experiment) or (
+        str(experiment.source.resolve()) if experiment.source is not None else "")
+    source = f" from {origin}" if origin else ""
     return (f"# Embedded by the pkm recorder{source}, as run (overrides applied, gains "
             f"inlined).\n" + yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
 

@@ -165,3 +165,42 @@ def test_a_plant_whose_run_ends_in_error_exits_with_status_3(ros_domain: int) ->
          "command_timeout_s:=0.3"], capture_output=True, text=True, timeout=120)
     assert out.returncode == 3, out.stdout + out.stderr
     assert "no command for t = 0.000000 s within 0.3 s" in out.stdout + out.stderr
+
+
+def test_a_plant_that_lost_a_participant_exits_without_waiting_for_readers(
+        ros_domain: int) -> None:
+    """A started run that ends because a participant is gone does not wait at exit for the
+    diagnostics readers it had at the start: the survivors leave as soon as they read the end,
+    and the lost one never comes back (it waited READERS_AT_EXIT_WAIT_S, failing the 2 s
+    end-of-graph promise when the survivors were quicker than the plant)."""
+    import time
+
+    context = Context()
+    rclpy.init(context=context, domain_id=ros_domain)
+    try:
+        plant = PlantNode(context=context, parameter_overrides=[
+            Parameter("experiment", value=EXPERIMENT), Parameter("min_state_subscribers", value=0),
+            Parameter("min_diagnostics_subscribers", value=1),
+            Parameter("participants", value=["controller"])])
+        listener = Node("listener", context=context)
+        listener.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, lambda _: None, 10)
+        executor = EventsExecutor(context=context)
+        executor.add_node(plant)
+        executor.add_node(listener)
+        deadline = time.monotonic() + 20.0
+        while not plant.started and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        assert plant.started
+        executor.remove_node(listener)
+        listener.destroy_node()
+        while plant.diagnostics.publisher.get_subscription_count() and \
+                time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        plant.on_gone("controller", "is gone (test)")
+        start = time.monotonic()
+        plant.finish_before_exit()
+        assert time.monotonic() - start < 1.0
+        assert plant.outcome is not None and "controller is gone" in plant.outcome[1]
+        plant.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)

@@ -303,11 +303,14 @@ class PlantNode(Node):
                                             "steps": self.k, "wall_s": wall, "cpu_s": cpu}),
                   flush=True)
         # A run that ended before it started (a refused publisher) may end before its readers
-        # matched: the end status is TRANSIENT_LOCAL, so they still get it once they do.
-        deadline = time.monotonic() + READERS_AT_EXIT_WAIT_S
-        while self.diagnostics.publisher.get_subscription_count() < \
-                self.min_diagnostics_subscribers and time.monotonic() < deadline:
-            time.sleep(0.01)
+        # matched: the end status is TRANSIENT_LOCAL, so they still get it once they do. A run
+        # that started had them all, and one that lost a participant never will again (the
+        # survivors leave as soon as they read the end): neither waits.
+        if not self.started and self.lost_participant is None:
+            deadline = time.monotonic() + READERS_AT_EXIT_WAIT_S
+            while self.diagnostics.publisher.get_subscription_count() < \
+                    self.min_diagnostics_subscribers and time.monotonic() < deadline:
+                time.sleep(0.01)
         wait_for_acks((self.diagnostics.publisher, self.state_pub.publisher,
                        self.actuators_pub.publisher, self.pose_pub.publisher,
                        self.twist_pub.publisher, self.clock_pub.publisher,

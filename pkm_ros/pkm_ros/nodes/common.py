@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import faulthandler
 import os
 import sys
 import time
@@ -274,6 +275,9 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int
     """
     from rclpy.experimental import EventsExecutor
 
+    # A native crash (rclpy, the rmw, numpy) then leaves its Python stack on stderr, which a
+    # supervisor prints as the node's last lines, instead of dying with no output at all.
+    faulthandler.enable()
     rclpy.init(args=args)
     node = None
     executor = None

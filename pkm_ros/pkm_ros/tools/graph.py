@@ -219,6 +219,8 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
 # once the plant has (they only flush and acknowledge) [s].
 SUPERVISOR_PERIOD_S = 0.05
 EXIT_GRACE_S = 30.0
+# first line of the stack dump Python's faulthandler writes on a native crash
+FATAL_ERROR_TAG = "Fatal Python error:"
 
 
 def node_command(name: str, params: dict[str, Any], controller: bool) -> list[str]:
@@ -279,7 +281,13 @@ def _exit_reason(name: str, returncode: int, output: bytes, overdue: bool = Fals
     else:
         how = f"exit code {returncode}"
     lines = [line for line in output.decode(errors="replace").splitlines() if line.strip()]
-    tail = " | ".join(lines[-last_lines:]) if lines else "no output"
+    fatal = next((i for i, line in enumerate(lines) if line.startswith(FATAL_ERROR_TAG)), None)
+    if fatal is not None:
+        # faulthandler's dump: its error line and the innermost frames say where it crashed
+        frames = [line.strip() for line in lines[fatal + 1:] if line.lstrip().startswith("File")]
+        tail = " | ".join([lines[fatal], *frames[:last_lines - 1]])
+    else:
+        tail = " | ".join(lines[-last_lines:]) if lines else "no output"
     return f"{name}: {how}: {tail}"
 
 

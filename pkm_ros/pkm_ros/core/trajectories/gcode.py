@@ -58,7 +58,7 @@ from pkm_ros.core.types import Reference
 
 TRANSLATION_NAMES = ("x", "y", "z")  # task coordinates in metres; every other one is an angle
 KEYS = ("file", "program", "axes", "origin", "acceleration_max_m_s2", "jerk_max_m_s3",
-        "rotary_length_scale_m_per_rad", "rapid_feed_m_s", "start_time_s")
+        "rotary_length_scale_m_per_rad", "rapid_feed_m_s", "feed_override", "start_time_s")
 FIELDS = ("type", *KEYS)
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(10)
 _GAUSS_X = 0.5 * (_GAUSS_X + 1.0)  # nodes on [0, 1]
@@ -79,6 +79,8 @@ class GcodeConfig:
         rotary_length_scale_m_per_rad: rho: path length per radian of A or C [m/rad]
             (None if the program moves no rotary axis).
         rapid_feed_m_s: Path speed of G0 moves [m/s] (None if the program has none).
+        feed_override: Factor on every F of the program, as a CNC's feed override knob [1]
+            (G0 moves keep ``rapid_feed_m_s``).
         start_time_s: Rest at the origin before the motion starts [s].
     """
 
@@ -88,6 +90,7 @@ class GcodeConfig:
     jerk_max_m_s3: float
     rotary_length_scale_m_per_rad: float | None = None
     rapid_feed_m_s: float | None = None
+    feed_override: float = 1.0
     start_time_s: float = 0.0
 
 
@@ -99,7 +102,7 @@ def program_path(file: str) -> Path:
 
 def from_config(data: dict[str, Any], robot: Robot, where: str) -> GcodeTrajectory:
     """Build from ``{file | program, axes, origin, acceleration_max_m_s2, jerk_max_m_s3,
-    rotary_length_scale_m_per_rad, rapid_feed_m_s, start_time_s}``.
+    rotary_length_scale_m_per_rad, rapid_feed_m_s, feed_override, start_time_s}``.
 
     ``program`` (the text, embedded by the experiment loader so a bag is self-contained) wins
     over reading ``file``; ``file`` then only names the program in messages.
@@ -130,6 +133,7 @@ def from_config(data: dict[str, Any], robot: Robot, where: str) -> GcodeTrajecto
         rapid_feed_m_s=_required_if(data, "rapid_feed_m_s", where,
                                     any(m.rapid for m in program.moves),
                                     "the program has G0 moves"),
+        feed_override=number(data, "feed_override", where, default=1.0, positive=True),
         start_time_s=number(data, "start_time_s", where, default=0.0),
     )
     if config.start_time_s < 0.0:
@@ -357,6 +361,8 @@ class GcodeTrajectory(ReferenceTrajectory):
         for move, length in zip(self.program.moves, self.piece_length_m):
             feed = config.rapid_feed_m_s if move.rapid else move.feed_m_s
             assert feed is not None  # the parser and from_config guarantee it
+            if not move.rapid:
+                feed *= config.feed_override
             if blocks and blocks[-1].feed_m_s == feed:
                 last = blocks[-1]
                 blocks[-1] = FeedBlock(last.s_begin_m, s + length, feed, last.where, last.label)

@@ -132,6 +132,19 @@ def test_speed_never_exceeds_the_feed_of_the_block_being_run() -> None:
         assert v <= block.feed_m_s * (1 + 1e-12)
 
 
+def test_feed_override_scales_every_f_and_leaves_the_rapids() -> None:
+    """``feed_override`` multiplies each G1 block's F, as a CNC's feed override knob; G0 moves
+    keep ``rapid_feed_m_s``; the blocks keep their lengths."""
+    slow = build(feed_override=0.5)
+    assert [b.feed_m_s for b in slow.profile_blocks] == pytest.approx(
+        [0.5 * 0.05, 0.5 * 0.1, 0.15], rel=1e-15)
+    assert [b.feed_m_s for b in TRAJECTORY.profile_blocks] == pytest.approx(
+        [0.05, 0.1, 0.15], rel=1e-15)
+    assert [(b.s_begin_m, b.s_end_m) for b in slow.profile_blocks] == \
+        [(b.s_begin_m, b.s_end_m) for b in TRAJECTORY.profile_blocks]
+    assert slow.duration_s > TRAJECTORY.duration_s
+
+
 def test_profile_duration_is_the_closed_form_of_eq_51_to_53() -> None:
     """One block of length L at feed V lasts L/V + V/A + A/J with a constant-acceleration
     phase (V >= A^2/J), else L/V + 2 sqrt(V/J); a speed change covers (V_a + V_b)/2 of its
@@ -249,6 +262,7 @@ def test_a_feed_the_actuators_cannot_deliver_is_refused() -> None:
     ({"rotary_length_scale_m_per_rad": 0.0},
      r"trajectory\.rotary_length_scale_m_per_rad: must be > 0"),
     ({"program": "G1 X1 F0\n"}, r"trajectory\.program:1:7: F: feed must be > 0"),
+    ({"feed_override": 0.0}, r"trajectory\.feed_override: must be > 0, got 0\.0"),
 ])
 def test_bad_settings_name_their_field(changes: dict, message: str) -> None:
     """Every limit, mapping and program field is checked with a one-line message."""

@@ -14,8 +14,11 @@
 #   improvement: figure = ours 100 (1 - metric(experiment) / metric(other)) [points]; holds if within `tolerance`
 #            points of the paper's improvement from the same two experiments' paper figures
 #   quick: false -> skipped by --quick (the shorter window cannot decide it); calibrated / experimental: why
-#   sweep: the experiment's main free parameter (reproduce.py applies it), values over the stated range; quick_values
-#          for --quick (absent: skipped by --quick)
+#   sweep: the experiment's main free parameter (reproduce.py `variant` applies it: trajectory.KEY, move_polar,
+#          waypoint_scale, robot.PATH with list indices as numbers), values over the stated range; quick_values for
+#          --quick (absent: skipped by --quick). A seed's `sweep` is every claim's that has none of its own; each
+#          experiment runs once per value for all the claims that sweep it, and a value equal to the experiment's
+#          own (nominal) reuses its run. A trajectory whose motion then ends later keeps the nominal rest after it.
 # calibrated: experiments whose agreement with the paper was calibrated in (printed "calibrated" wherever their
 #   figures stand beside the paper's: here, `pkm compare`, `pkm run`, `pkm report`).
 # The expected outcomes are in expected.yaml, beside this file.
@@ -35,6 +38,10 @@ seeds:
       rises from 1 to T1/T2 = 25 above 1/T1. The seed's words describe a strict lag (T2 > T1);
       stewart_sine_cascade_strict_lag runs one (T1 = 0.1 s, T2 = 0.2 s, assumed). Table 3 is missing from the
       extracted text, so only the claim can be checked.
+    sweep:
+      parameter: trajectory.frequency_hz
+      label: "eq 51 sinusoid frequency [Hz]"
+      values: [0.2, 0.3, 0.5]
     table:
       - {experiment: stewart_sine_cascade, metric: "amplitude_error_pct.*"}
       - {experiment: stewart_sine_cascade_lag, metric: "amplitude_error_pct.*"}
@@ -47,10 +54,6 @@ seeds:
         other: stewart_sine_cascade
         metric: "amplitude_error_pct.*"
         quick: false
-        sweep:
-          parameter: trajectory.frequency_hz
-          label: "eq 51 sinusoid frequency [Hz]"
-          values: [0.2, 0.3, 0.5]
       - id: stewart_strict_lag_below_nc
         text: "The seed's strict lag (T2 > T1) lowers the eq 52 amplitude error below the plain cascade's on every DOF."
         kind: less
@@ -63,6 +66,11 @@ seeds:
     experiments:
       planar_p2p_computed_torque: {own: true}
       planar_p2p_pid: {own: false}
+    sweep:
+      parameter: move_polar
+      label: "move (length mm, direction deg) from (109.5, 73.246) mm"
+      values: [[2.0, 8.54], [5.0, 8.54], [7.584, 8.54], [12.0, 8.54], [7.584, 90.0], [7.584, 180.0], [7.584, 270.0]]
+      quick_values: [[2.0, 8.54], [7.584, 8.54], [12.0, 8.54], [7.584, 180.0]]
     table:
       - {experiment: planar_p2p_computed_torque, metric: "settling_time_ms.*"}
       - {experiment: planar_p2p_computed_torque, metric: "endpoint_error_um.*"}
@@ -73,11 +81,6 @@ seeds:
         experiment: planar_p2p_computed_torque
         metric: "endpoint_error_um.*"
         limit: 10.0
-        sweep:
-          parameter: move_polar
-          label: "move (length mm, direction deg) from (109.5, 73.246) mm"
-          values: [[2.0, 8.54], [5.0, 8.54], [7.584, 8.54], [12.0, 8.54], [7.584, 90.0], [7.584, 180.0], [7.584, 270.0]]
-          quick_values: [[2.0, 8.54], [7.584, 8.54], [12.0, 8.54], [7.584, 180.0]]
       - id: planar_settling_table2
         text: "The settling time into +-10 um matches Table II (34.4 / 36.8 ms) within 25 %."
         kind: match
@@ -97,6 +100,10 @@ seeds:
     experiments:
       arrow_pyramid_pidff_pass: {own: true, quick_duration_s: 1.5}
       arrow_pyramid_pid_noreg_pass: {own: true, quick_duration_s: 1.5}
+    sweep:
+      parameter: trajectory.feed_override
+      label: "feed override on the program's F (1 = as programmed)"
+      values: [0.5, 1.0, 1.5]
     table:
       - {experiment: arrow_pyramid_pidff_pass, metric: rmset_c_encoder_m}
       - {experiment: arrow_pyramid_pidff_pass, metric: rmser_c_encoder_deg}
@@ -134,6 +141,10 @@ seeds:
       h4_sphere_circle_id: {own: true}
       h4_ellipse_impedance: {own: true}
       h4_ellipse_motion_only: {own: false}
+    sweep:  # Test 1's; Test 2's claims sweep the workpiece stiffness
+      parameter: trajectory.feed_m_s
+      label: "Test 1 feed [m/s] (seed 003: 0.0273273)"
+      values: [0.0136637, 0.0273273, 0.040991]
     table:
       - {experiment: h4_sphere_circle_id, metric: "max_error_w_mm.xw"}
       - {experiment: h4_sphere_circle_id, metric: max_error_orientation_deg}
@@ -166,6 +177,10 @@ seeds:
         rtol: 0.2
         quick: false
         experimental: "seed 003 Fig. 12-13, measured"
+        sweep: &h4_stiffness
+          parameter: robot.plant.environment.contacts.0.stiffness.value
+          label: "workpiece contact stiffness [N/m] (h4_workpiece.yaml: 1e5, proposed)"
+          values: [20000.0, 100000.0, 500000.0]
       - id: h4_test2_ratio_yw
         text: "Test 2: the motion force/deviation ratio in Yw matches the seed's 8.6 N/mm within 20 %."
         kind: match
@@ -174,6 +189,7 @@ seeds:
         rtol: 0.2
         quick: false
         experimental: "seed 003 Fig. 12-13, measured"
+        sweep: *h4_stiffness
       - id: h4_test2_ratio_zw
         text: "Test 2: the motion force/deviation ratio in Zw matches the seed's 20 N/mm within 20 %."
         kind: match
@@ -182,6 +198,7 @@ seeds:
         rtol: 0.2
         quick: false
         experimental: "seed 003 Fig. 12-13, measured"
+        sweep: *h4_stiffness
       - id: h4_impedance_presses_less
         text: "Test 2: impedance control presses on the workpiece with less peak force than motion control alone."
         kind: less
@@ -189,6 +206,7 @@ seeds:
         other: h4_ellipse_motion_only
         metric: peak_contact_force_n
         quick: false
+        sweep: *h4_stiffness
   "004":
     title: "VELOCE, PD / PID / NPD / APD / AFFPD on 12 point-to-point moves"
     experiments:
@@ -199,6 +217,11 @@ seeds:
       veloce_p2p_affpd: {own: true, quick_duration_s: 1.0}
       veloce_p2p_apd_payload: {own: false, quick_duration_s: 1.0}
       veloce_p2p_affpd_payload: {own: false, quick_duration_s: 1.0}
+    sweep:  # the payload claim sweeps the payload mass instead
+      parameter: waypoint_scale
+      label: "scale of every move from the home pose (1 = seed 004's waypoints)"
+      values: [0.5, 1.0, 1.25]
+      quick_values: [0.5, 1.0, 1.25]
     table:
       - {experiment: veloce_p2p_pd, metric: rmse_t_cm}
       - {experiment: veloce_p2p_pid, metric: rmse_t_cm}

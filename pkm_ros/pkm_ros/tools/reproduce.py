@@ -9,6 +9,8 @@ listing them. Each outcome is compared with config/reproduce/expected.yaml.
 
 from __future__ import annotations
 
+import contextlib
+import copy
 import json
 import math
 import sys
@@ -20,9 +22,12 @@ from typing import Any
 import yaml
 
 from pkm_ros.core.capabilities import ComparisonFigureMetricSet
+from pkm_ros.core.config import resolve
 from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import Experiment, load_experiment
 from pkm_ros.core.metrics import experiment_metrics, experiment_plot, metric_set
+from pkm_ros.core.robots import load_robot, robot_data
+from pkm_ros.core.trajectories import build_trajectory
 from pkm_ros.tools.report import flatten
 from pkm_ros.tools.reproduce_claims import (
     Claim,
@@ -31,6 +36,7 @@ from pkm_ros.tools.reproduce_claims import (
     holding_range,
     load_seeds,
     reproduce_dir,
+    same_value,
 )
 from pkm_ros.tools.reproduce_readme import claim_row, render_seed_markdown, rewrite_readme
 from pkm_ros.tools.run import Execution, execute
@@ -78,10 +84,25 @@ def variant(experiment: Experiment, parameter: str, value: Any, workdir: Path) -
     """``experiment`` with its swept ``parameter`` set to ``value``.
 
     ``trajectory.KEY`` replaces a trajectory field; ``move_polar`` moves the second waypoint
-    to (length [mm], direction [deg]) from the first; ``robot.A.B...`` writes a robot YAML
-    that ``extends`` the experiment's robot with that one value changed.
+    to (length [mm], direction [deg]) from the first; ``waypoint_scale`` scales every
+    waypoint's offset from the first [1]; ``robot.A.B...`` (a list index as a number) writes a
+    robot YAML that ``extends`` the experiment's robot with that one value changed. A
+    trajectory whose motion ends later or sooner keeps the nominal run's rest after it.
     """
     label = json.dumps(value).replace(" ", "")
+    name = f"{experiment.name}@{label}"
+    if parameter.startswith("robot."):
+        keys = [int(k) if k.isdigit() else k for k in parameter.split(".")[1:]]
+        data = robot_data(resolve("robots", experiment.robot))
+        section = copy.deepcopy(data.get(keys[0]))
+        if len(keys) == 1:
+            section = value
+        else:
+            _set(section, keys[1:], value, parameter)
+        path = workdir / f"{Path(experiment.robot).stem}_{abs(hash(label)):x}.yaml"
+        path.write_text(yaml.safe_dump({"name": path.stem, "extends": experiment.robot,
+                                        keys[0]: section}))
+        return replace(experiment, name=name, robot=str(path))
     if parameter.startswith("trajectory."):
         trajectory = {**experiment.trajectory, parameter.split(".", 1)[1]: value}
     elif parameter == "move_polar":
@@ -90,26 +111,58 @@ def variant(experiment: Experiment, parameter: str, value: Any, workdir: Path) -
                y0 + 1e-3 * length_mm * math.sin(math.radians(angle_deg))]
         trajectory = {**experiment.trajectory,
                       "waypoints": [experiment.trajectory["waypoints"][0], end]}
-    elif parameter.startswith("robot."):
-        nested: Any = value
-        for key in reversed(parameter.split(".")[1:]):
-            nested = {key: nested}
-        path = workdir / f"{experiment.robot}_{abs(hash(label)):x}.yaml"
-        path.write_text(yaml.safe_dump({"name": path.stem, "extends": experiment.robot,
-                                        **nested}))
-        return replace(experiment, name=f"{experiment.name}@{label}", robot=str(path))
+    elif parameter == "waypoint_scale":
+        first, *rest = (list(map(float, w)) for w in experiment.trajectory["waypoints"])
+        trajectory = {**experiment.trajectory, "waypoints": [first, *(
+            [a + value * (b - a) for a, b in zip(first, w)] for w in rest)]}
     else:
         raise ConfigError(f"claims.yaml: unknown sweep parameter '{parameter}'")
-    return replace(experiment, name=f"{experiment.name}@{label}", trajectory=trajectory)
+    robot = load_robot(experiment.robot)
+    lasts_s = (build_trajectory(trajectory, robot).duration_s -
+               build_trajectory(experiment.trajectory, robot).duration_s)
+    return replace(experiment, name=name, trajectory=trajectory,
+                   duration_s=experiment.duration_s + lasts_s)
+
+
+def _set(node: Any, keys: list[Any], value: Any, parameter: str) -> None:
+    for key in keys[:-1]:
+        node = _child(node, key, parameter)
+    _child(node, keys[-1], parameter)
+    node[keys[-1]] = value
+
+
+def _child(node: Any, key: Any, parameter: str) -> Any:
+    try:
+        return node[key]
+    except (KeyError, IndexError, TypeError):
+        raise ConfigError(f"claims.yaml: sweep parameter '{parameter}': no '{key}' in the "
+                          "robot") from None
 
 
 def _nominal(experiment: Experiment, parameter: str) -> Any:
+    """The swept parameter's value in the claim's own run (None: the robot does not set it)."""
     if parameter.startswith("trajectory."):
-        return experiment.trajectory.get(parameter.split(".", 1)[1])
+        key = parameter.split(".", 1)[1]
+        if key in experiment.trajectory:
+            return experiment.trajectory[key]
+        # a key the experiment leaves at its default: the built trajectory's setting
+        built = build_trajectory(experiment.trajectory, load_robot(experiment.robot))
+        return getattr(getattr(built, "config", None), key, None)
     if parameter == "move_polar":
         (x0, y0), (x1, y1) = experiment.trajectory["waypoints"][:2]
         return [1e3 * math.hypot(x1 - x0, y1 - y0), math.degrees(math.atan2(y1 - y0, x1 - x0))]
-    return None  # a robot value: the sweep states its range, the nominal is the claim's run
+    if parameter == "waypoint_scale":
+        return 1.0
+    node: Any = robot_data(resolve("robots", experiment.robot))
+    for key in (int(k) if k.isdigit() else k for k in parameter.split(".")[1:]):
+        try:
+            node = node[key]
+        except (KeyError, IndexError, TypeError):
+            return None
+    # PyYAML (YAML 1.1) reads exponents without a sign, e.g. 1.0e5, as strings
+    with contextlib.suppress(TypeError, ValueError):
+        return float(node) if isinstance(node, str) else node
+    return node
 
 
 def plan(seeds: dict[str, dict[str, Any]], selected: list[str], quick: bool
@@ -138,9 +191,7 @@ def reproduce(selected: list[str], quick: bool, out: Path, readme: Path | None =
     seeds = load_seeds()
     expected = expected_outcomes()
     runs, decided, skipped = plan(seeds, selected, quick)
-    sweep_runs = sum(len(c.needs()) * len(c.sweep.get("quick_values" if quick else "values", []))
-                     for claims in decided.values() for c in claims if c.sweep)
-    reporter = Reporter(sum(len(r) for r in runs.values()) + sweep_runs)
+    reporter = Reporter(sum(len(r) for r in runs.values()) + _sweep_runs(decided, quick))
     mode = "quick" if quick else "full"
     report: dict[str, Any] = {"mode": mode, "seeds": {}, "skipped": skipped}
     differs: list[str] = []
@@ -181,6 +232,18 @@ def reproduce(selected: list[str], quick: bool, out: Path, readme: Path | None =
         rewrite_readme(readme, [r for s in report["seeds"].values() for r in s["claims"]])
         print(f"README tables rewritten: {readme}")
     return 1 if differs else 0
+
+
+def _sweep_runs(decided: dict[str, list[Claim]], quick: bool) -> int:
+    """How many runs the sweeps add (each experiment at each value off its nominal, once)."""
+    keys = set()
+    for seed, claims in decided.items():
+        for claim in claims:
+            for value in claim.sweep.get("quick_values" if quick else "values", []):
+                keys |= {(seed, name, claim.sweep["parameter"], json.dumps(value))
+                         for name in claim.needs() if not same_value(
+                             value, _nominal(load_experiment(name), claim.sweep["parameter"]))}
+    return len(keys)
 
 
 def _agrees(row: dict[str, Any], want: dict[str, Any] | None) -> bool:
@@ -224,11 +287,12 @@ def _seed_section(seed: str, block: dict[str, Any], ran: dict[str, Ran], claims:
                               f"shortened to {r.experiment.duration_s:g} s" if r.shortened
                               else "not the paper's own experiment")})
     rows = []
+    cache: dict[tuple[str, str, str], Ran | str] = {}
     for claim in claims:
         verdict = decide(claim, metrics, papers)
         row = claim_row(claim, verdict)
         if claim.sweep:
-            row["sweep"] = _sweep(claim, ran, quick, workdir, reporter, out)
+            row["sweep"] = _sweep(claim, ran, quick, workdir, reporter, out, cache)
         rows.append(row)
     return {"title": block["title"], "compensators": block.get("compensators"),
             "experiments": {n: {"duration_s": r.experiment.duration_s, "shortened": r.shortened,
@@ -238,8 +302,10 @@ def _seed_section(seed: str, block: dict[str, Any], ran: dict[str, Ran], claims:
 
 
 def _sweep(claim: Claim, ran: dict[str, Ran], quick: bool, workdir: Path, reporter: Reporter,
-           out: Path) -> dict[str, Any] | None:
-    """Run the claim's experiments at every swept value; its margin and where it holds."""
+           out: Path, cache: dict[tuple[str, str, str], Ran | str]) -> dict[str, Any] | None:
+    """Run the claim's experiments at every swept value (each run once for all the claims
+    that sweep it: ``cache``, by experiment, parameter and value); its margin and where it
+    holds."""
     values = claim.sweep.get("quick_values" if quick else "values")
     if values is None:
         return None
@@ -250,15 +316,20 @@ def _sweep(claim: Claim, ran: dict[str, Ran], quick: bool, workdir: Path, report
         metrics, papers = {}, {}
         for name in claim.needs():
             base = ran[name].experiment
-            if nominal is not None and value == nominal:
+            if same_value(value, _nominal(base, parameter)):
                 metrics[name], papers[name] = ran[name].metrics, base.paper
                 continue
-            try:
-                done = _run(variant(base, parameter, value, workdir), reporter,
-                            f"sweep {claim.id}")
-            except PkmError as error:  # e.g. a move leaving the workspace
+            key = (name, parameter, json.dumps(value))
+            if key not in cache:
+                try:
+                    cache[key] = _run(variant(base, parameter, value, workdir), reporter,
+                                      f"sweep {claim.sweep['label']}")
+                except PkmError as error:  # e.g. a move leaving the workspace
+                    cache[key] = str(error)
+            done = cache[key]
+            if isinstance(done, str):
                 points.append({"value": value, "margin": math.nan, "figure": math.nan,
-                               "refused": str(error)})
+                               "refused": done})
                 break
             metrics[name], papers[name] = done.metrics, base.paper
         else:

@@ -79,7 +79,8 @@ def is_experimental(paper: dict[str, Any]) -> bool:
 
 
 def load_seeds() -> dict[str, dict[str, Any]]:
-    """claims.yaml's ``seeds`` mapping, its claims as `Claim`s (under ``claims``).
+    """claims.yaml's ``seeds`` mapping, its claims as `Claim`s (under ``claims``); a claim
+    without a ``sweep`` of its own takes its seed's.
 
     Raises:
         ConfigError: A claim of an unknown kind or with an unknown key.
@@ -94,7 +95,8 @@ def load_seeds() -> dict[str, dict[str, Any]]:
             if unknown or entry.get("kind") not in KINDS:
                 raise ConfigError(f"{path.name}: claim {entry.get('id')}: unknown key(s) "
                                   f"{sorted(unknown)} or kind {entry.get('kind')!r}")
-            values = {**entry, "experiments": tuple(entry.get("experiments", ()))}
+            values = {"sweep": block.get("sweep") or {}, **entry,
+                      "experiments": tuple(entry.get("experiments", ()))}
             claims.append(Claim(seed=seed, **values))
         block["claims"] = claims
     return seeds
@@ -172,14 +174,19 @@ def holding_range(points: list[tuple[Any, float]], nominal: Any) -> str:
         return f"holds at every value run ({', '.join(_v(v) for v in holds)}){tail}"
     if not holds:
         return f"holds at no value swept{tail}"
-    near = " only near the nominal value," if any(_same(v, nominal) for v in holds) else ""
+    near = " only near the nominal value," if any(same_value(v, nominal) for v in holds) else ""
     return (f"holds{near} at {', '.join(_v(v) for v in holds)}; fails at "
             f"{', '.join(_v(v) for v in fails)}{tail}")
 
 
-def _same(a: Any, b: Any) -> bool:
-    return a == b or (isinstance(a, list) and isinstance(b, list) and
-                      all(math.isclose(x, y, rel_tol=1e-3) for x, y in zip(a, b)))
+def same_value(a: Any, b: Any) -> bool:
+    """Two swept values are the same (relative 1e-3 per number: a YAML-typed value and the
+    nominal read from the experiment or robot differ in their last digits)."""
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(same_value(x, y) for x, y in zip(a, b))
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return math.isclose(a, b, rel_tol=1e-3)
+    return a == b
 
 
 def _v(value: Any) -> str:

@@ -35,6 +35,14 @@ BAGS = REPO / "bags"
 DEFAULT_STEPS = 100
 
 
+# No markers: regress needs none, and their schema alone would put the 16 bags over their
+# 1.5 MB budget. No periodic flush: it closes a chunk on the wall clock, so the chunk
+# boundaries (not the messages) of a recording longer than one flush period would differ from
+# one refresh to the next.
+NODE_OVERRIDES = {"plant": {"markers_rate_hz": 0.0},
+                  "recorder": {"markers_rate_hz": 0.0, "flush_period_s": 0.0}}
+
+
 def refresh(name: str, steps: int, out: Path = BAGS) -> tuple[str, str]:
     """Record and verify one reference bag in ``out``; return (status, detail)."""
     from pkm_ros.core.errors import PkmError
@@ -56,7 +64,8 @@ def refresh(name: str, steps: int, out: Path = BAGS) -> tuple[str, str]:
         start = time.perf_counter()
         try:
             with DomainLease():
-                result = run_composed(experiment, bag, compression="zstd", timeout_s=300.0)
+                result = run_composed(experiment, bag, compression="zstd", timeout_s=300.0,
+                                      node_overrides=NODE_OVERRIDES)
         except PkmError as error:
             return "skipped", f"run failed: {error}"
         if not result.ok or result.steps != experiment.n_steps:

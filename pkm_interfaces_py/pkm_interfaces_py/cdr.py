@@ -27,9 +27,10 @@ STAMP = struct.Struct("<iI")
 NS_PER_S = 1_000_000_000
 
 
-def stamp_ns(data: bytes | memoryview) -> int:
-    """The stamp [ns] of a serialized loop message (every one starts with a Time)."""
-    sec, nanosec = STAMP.unpack_from(data, _HEADER_BYTES)
+def stamp_ns(data: bytes | memoryview, offset: int = _HEADER_BYTES) -> int:
+    """The stamp [ns] of a serialized loop message (every one starts with a Time, at
+    ``offset``: a MarkerArray's first marker has its own after the sequence length)."""
+    sec, nanosec = STAMP.unpack_from(data, offset)
     return sec * NS_PER_S + nanosec
 
 

@@ -38,6 +38,8 @@ class Channel:
         names: What the JointState names list: ``actuators`` or a plant attribute.
         optional: Present only when the robot's plant has it (e.g. motor currents).
         per_step: Published once per control step (else decimated or on events).
+        stamp_offset: Byte offset of the message's stamp in its CDR (after the 4-byte
+            encapsulation; a MarkerArray's first marker stamp follows the sequence length).
     """
 
     topic: str
@@ -49,6 +51,7 @@ class Channel:
     names: str = "actuators"
     optional: bool = False
     per_step: bool = True
+    stamp_offset: int = 4
 
 
 JOINT_STATE = "sensor_msgs/msg/JointState"
@@ -105,9 +108,19 @@ CHANNELS: tuple[Channel, ...] = (
     Channel(topics.DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", "all",
             "started / done / error events, rejected commands, run summary",
             per_step=False),
+    Channel(topics.MARKERS, "visualization_msgs/msg/MarkerArray", "plant",
+            "links (LINE_LIST), named frames (SPHERE_LIST) and obstacles (SPHERE) in frame "
+            "world, every markers_rate_hz", per_step=False, stamp_offset=8),
 )
 
 BY_TOPIC = {channel.topic: channel for channel in CHANNELS}
+
+
+def stamp_offset(topic: str) -> int:
+    """Where a recorded topic's messages carry their stamp (`Channel.stamp_offset`; 4 for
+    the topics the registry does not list: each sensor's WrenchStamped)."""
+    channel = BY_TOPIC.get(topic)
+    return 4 if channel is None else channel.stamp_offset
 
 
 def plant_effort_channels() -> tuple[Channel, ...]:

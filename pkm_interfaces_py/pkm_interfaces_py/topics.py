@@ -26,6 +26,9 @@ DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/DiagnosticArray, all nodes, low 
 # sensor_msgs/JointState, plant -> RViz, Foxglove: every joint coordinate, active and passive
 # (exact, decimated: `joint_states_rate_hz`, 100 Hz by default)
 JOINT_STATES = "/joint_states"
+# visualization_msgs/MarkerArray, plant -> RViz, Foxglove, bags: the mechanism's links, named
+# frames and obstacles in frame ``world`` (exact, decimated: `markers_rate_hz`, 30 Hz)
+MARKERS = "/pkm/markers"
 
 _COMMAND = {
     # sensor_msgs/JointState effort: N on prismatic, N*m on revolute actuators (as JointState

@@ -113,11 +113,11 @@ class McapBagWriter(BagWriter):
             OP_METADATA_INDEX, U64.pack(offset) + U64.pack(len(record)) + string_field(name)))
 
     # -- hot path -------------------------------------------------------------------------------
-    def stamped_writer(self, topic_id: int,
-                       once_per_stamp: bool = False) -> Callable[[bytes], None]:
+    def stamped_writer(self, topic_id: int, once_per_stamp: bool = False,
+                       stamp_offset: int = 4) -> Callable[[bytes], None]:
         """`BagWriter.stamped_writer` as one closure (this runs for every loop message: one
         Python call, everything it needs bound once)."""
-        return self._message_writer(topic_id, once_per_stamp)
+        return self._message_writer(topic_id, once_per_stamp, stamp_offset)
 
     def write(self, topic_id: int, t_ns: int, data: bytes) -> None:
         """Append one message to the open chunk (closing it when it is full)."""
@@ -128,11 +128,11 @@ class McapBagWriter(BagWriter):
             writer = self._writers[topic_id] = self._message_writer(topic_id)
         writer(data, t_ns)
 
-    def _message_writer(self, topic_id: int,
-                        once_per_stamp: bool = False) -> Callable[..., None]:
+    def _message_writer(self, topic_id: int, once_per_stamp: bool = False,
+                        stamp_offset: int = 4) -> Callable[..., None]:
         """``write(data, t_ns=None)`` for one topic: append to the open chunk (closing it when
-        it is full) at bag time ``t_ns``, or at the message's header stamp when it is None;
-        ``once_per_stamp`` as in `BagWriter.stamped_writer`."""
+        it is full) at bag time ``t_ns``, or at the message's stamp (at ``stamp_offset``)
+        when it is None; ``once_per_stamp`` as in `BagWriter.stamped_writer`."""
         append = self._indexes[topic_id].append
         counts = self._counts
         stamps = self._stamps
@@ -146,7 +146,7 @@ class McapBagWriter(BagWriter):
             if self.closed:
                 return
             if t_ns is None:
-                sec, nanosec = unpack(data, 4)
+                sec, nanosec = unpack(data, stamp_offset)
                 t_ns = sec * 1_000_000_000 + nanosec
             if once_per_stamp:
                 if t_ns != last_ns:

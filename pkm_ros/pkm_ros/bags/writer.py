@@ -70,8 +70,8 @@ class BagWriter:
         """Write a loop message with its header stamp as bag time."""
         self.write(topic_id, stamp_ns(data), data)
 
-    def stamped_writer(self, topic_id: int,
-                       once_per_stamp: bool = False) -> Callable[[bytes], None]:
+    def stamped_writer(self, topic_id: int, once_per_stamp: bool = False,
+                       stamp_offset: int = 4) -> Callable[[bytes], None]:
         """The recorder's callback for one topic: `write_stamped` bound to it.
 
         Args:
@@ -80,17 +80,18 @@ class BagWriter:
                 state the plant re-sent, and the answers to it: a bag then does not depend on
                 wall-clock timing), and count the topic's distinct stamps
                 (:meth:`distinct_stamps`).
+            stamp_offset: Where the stamp is in the CDR (`channels.Channel.stamp_offset`).
         """
         write = self.write
         if not once_per_stamp:
-            return lambda data: write(topic_id, stamp_ns(data), data)
+            return lambda data: write(topic_id, stamp_ns(data, stamp_offset), data)
         stamps = self._stamps
         seen: list[bytes] = []
         last_ns = -1
 
         def write_once(data: bytes) -> None:
             nonlocal last_ns
-            t_ns = stamp_ns(data)
+            t_ns = stamp_ns(data, stamp_offset)
             if t_ns != last_ns:
                 last_ns = t_ns
                 seen.clear()

@@ -19,6 +19,7 @@ from rclpy.node import Node
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from visualization_msgs.msg import MarkerArray
 
 from pkm_interfaces_py import cdr, convert, qos, topics
 from pkm_interfaces_py.channels import CONTRACT_VERSION
@@ -45,6 +46,7 @@ from pkm_ros.nodes.common import (
     truth_channels,
     wait_for_acks,
 )
+from pkm_ros.nodes.markers import MARKERS_RATE_HZ, MarkerArraySerializer
 from pkm_ros.nodes.parameters import at_least, declare, node_names, positive
 
 OUTCOME_TAG = "pkm-plant-outcome "
@@ -86,6 +88,10 @@ class PlantNode(Node):
         # viewers that must see /joint_states from step 0 (it is VOLATILE, as viewers expect)
         self.min_joint_states_subscribers = declare(self, "min_joint_states_subscribers", 0,
                                                     at_least(0))
+        # the mechanism as markers for RViz and Foxglove, recorded (a replay shows the run)
+        markers_hz = declare(self, "markers_rate_hz", MARKERS_RATE_HZ, at_least(0.0))
+        self.markers_every = 0 if markers_hz == 0.0 else max(
+            1, round(1e9 / (markers_hz * self.period_ns)))
         self.k = 0
         self.started = False
         self.done = Future()
@@ -128,6 +134,9 @@ class PlantNode(Node):
                                                    len(joint_names))
         self._joint_states_pub = self.create_publisher(JointState, topics.JOINT_STATES,
                                                        qos.JOINT_STATES)
+        self._markers_cdr = MarkerArraySerializer()
+        self._markers_pub = LoopPublisher(self, MarkerArray, topics.MARKERS, qos.LOOP,
+                                          recording) if self.markers_every else None
         # measured force/torque sensor wrenches, published before the encoder state they go with
         self._wrench_channels = [
             (slice(6 * i, 6 * i + 6),
@@ -249,7 +258,8 @@ class PlantNode(Node):
             self.finish(OK, "done")
 
     def publish_state(self) -> None:
-        """Publish encoder state, truth and (decimated) /clock and /joint_states stamped t_k."""
+        """Publish encoder state, truth and (decimated) /clock, /joint_states and the markers
+        stamped t_k."""
         t_ns = self.k * self.period_ns
         measurement = self.plant.measure()
         for part, publisher, writer in self._wrench_channels:
@@ -276,6 +286,11 @@ class PlantNode(Node):
             position, velocity = self.plant.joint_coordinates()
             self._joint_states_pub.publish(self._joint_states_cdr.serialize(
                 t_ns, position, velocity))
+        if self._markers_pub is not None and (self.k % self.markers_every == 0 or
+                                              self.k >= self.n_steps):
+            view = self.plant.mechanism_view()
+            if view is not None:
+                self._markers_pub.publish(self._markers_cdr.serialize(t_ns, view))
 
     def finish(self, level: bytes, message: str) -> None:
         """Report the end of the run (with its summary) and complete ``done``. The summary
@@ -314,6 +329,7 @@ class PlantNode(Node):
         wait_for_acks((self.diagnostics.publisher, self.state_pub.publisher,
                        self.actuators_pub.publisher, self.pose_pub.publisher,
                        self.twist_pub.publisher, self.clock_pub.publisher,
+                       *(() if self._markers_pub is None else (self._markers_pub.publisher,)),
                        *(channel[1].publisher for channel in self._truth_channels),
                        *(channel[1].publisher for channel in self._wrench_channels),
                        *(() if self._task_channel is None else

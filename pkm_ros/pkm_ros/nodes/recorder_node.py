@@ -60,6 +60,7 @@ from pkm_ros.nodes.common import (
     spin_node,
     truth_channels,
 )
+from pkm_ros.nodes.markers import MARKERS_RATE_HZ
 from pkm_ros.nodes.parameters import at_least, declare
 from pkm_ros.nodes.parameters import chunk_size as check_chunk_size
 
@@ -111,6 +112,8 @@ class RecorderNode(Node):
         # Declared participants: the recorder starts recording the encoder state (and so lets
         # the plant start) only once this many command publishers have matched it.
         self.command_publishers = declare(self, "command_publishers", 1, at_least(0))
+        # the plant's markers, unless it publishes none (their schema alone is 8 KiB a bag)
+        with_markers = declare(self, "markers_rate_hz", MARKERS_RATE_HZ, at_least(0.0)) > 0.0
         robot = load_robot(experiment.robot)
         self.writer = open_bag(self.path, storage, compression,
                                experiment_custom_data(experiment, robot.name), int(chunk_size))
@@ -128,10 +131,13 @@ class RecorderNode(Node):
         sensors = tuple(name for name, _ in force_sensor_frames(robot))
         for topic, msgtype in channels.recorded_topics(robot.command_kind, present,
                                                        sensors).items():
+            if topic == topics.MARKERS and not with_markers:
+                continue
             profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP
             topic_id = self.writer.add_topic(topic, msgtype, [qos.offered_qos_for_bag(profile)])
             self._writers[topic] = self.writer.stamped_writer(
-                topic_id, once_per_stamp=topic != topics.DIAGNOSTICS)
+                topic_id, once_per_stamp=topic != topics.DIAGNOSTICS,
+                stamp_offset=channels.stamp_offset(topic))
             self._topic_ids[topic] = topic_id
             self._types[topic] = msgtype
         self.command_topic = topics.command_topic(robot.command_kind)
@@ -254,10 +260,13 @@ class RecorderNode(Node):
     def attach(self, topic: str, publisher: LoopPublisher) -> None:
         """Record what a loop publisher of this process publishes (see
         `pkm_ros.nodes.common.Recording`): its ``record`` is the topic's bag writer until the
-        topic is recorded over DDS (a publisher outside the process appeared)."""
+        topic is recorded over DDS (a publisher outside the process appeared). The markers of
+        a recorder told to leave them out (``markers_rate_hz`` 0) stay unrecorded."""
         try:
             write = self._writers[topic]
         except KeyError:
+            if topic == topics.MARKERS:  # left out by its markers_rate_hz: 0
+                return
             raise ConfigError(f"recorder: {topic} is not a loop topic of this robot") from None
         self._attached.setdefault(topic, []).append(publisher)
         publisher.record = None if topic in self._over_dds else write

@@ -9,6 +9,7 @@
     pkm bench [--json PATH] [--duration S] [--rates HZ...] [--only ENTRY...]
     pkm replay BAG [--rate R | --as-fast-as-possible] [--topics TOPIC...]
     pkm report BAG [--metrics-json PATH] [--plot PATH]
+    pkm render BAG [--at S] [--out FILE.png]
     pkm regress BAG --controller SCHEME|external|NODE [--experiment EXPERIMENT]
     pkm reproduce [--seed NNN...] [--quick] [--out DIR] [--readme README.md]
 
@@ -268,6 +269,16 @@ def _report(args: argparse.Namespace) -> int:
         return report(Path(args.bag), metrics_json, plot)
 
 
+def _render(args: argparse.Namespace) -> int:
+    from pkm_ros.tools.render import markers_at, render
+
+    out = _plot_file(args.out, "--out")
+    assert out is not None
+    markers_at(Path(args.bag), args.at)  # the bag and --at checked before anything is written
+    with _output_folders(out):
+        return render(Path(args.bag), args.at, out)
+
+
 def _regress(args: argparse.Namespace) -> int:
     from pkm_ros.tools.regress import main as regress_main
 
@@ -309,6 +320,13 @@ def _add_bag_commands(sub: argparse._SubParsersAction) -> None:
     report.add_argument("--plot", help="write the paper-style figure here (PNG, PDF, SVG, "
                                        "... any format matplotlib writes)")
     report.set_defaults(handler=_report)
+    render = sub.add_parser("render", help="draw one instant of a recorded run from its "
+                                           "/pkm/markers, as RViz would show it")
+    render.add_argument("bag", help="bag directory")
+    render.add_argument("--at", type=float, help="sim time [s]: the last markers at or before "
+                                                 "it (default: the run's last)")
+    render.add_argument("--out", default="frame.png", help="the image (PNG, PDF, SVG, ...)")
+    render.set_defaults(handler=_render)
     regress = sub.add_parser("regress", help="drive a controller with a bag's states and "
                                              "compare its commands with the recorded ones")
     add_regress_arguments(regress)

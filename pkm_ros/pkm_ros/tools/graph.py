@@ -14,7 +14,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,6 +24,7 @@ from rclpy.parameter import Parameter
 
 from pkm_ros.core.experiment import Experiment
 from pkm_ros.nodes.common import EXIT_RUN_FAILED, close_nodes, ros_context
+from pkm_ros.nodes.markers import MARKERS_RATE_HZ
 from pkm_ros.nodes.plant_node import OUTCOME_TAG
 
 _NODE_MODULES = {
@@ -66,7 +67,8 @@ def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mc
     controller's (and the recorder's) state subscription and for the diagnostics readers of
     our own nodes (an external controller need not read /diagnostics); the recorder waits for
     every controller's command publisher, and for the liveliness of our own nodes, which
-    each announce it once they see the plant's (so each would see the plant die)."""
+    each announce it once they see the plant's (so each would see the plant die). The plant
+    publishes /pkm/markers, and the recorder records them, at MARKERS_RATE_HZ."""
     assert experiment.source is not None
     common = {"experiment": str(experiment.source.resolve()), "rate_hz": experiment.rate_hz,
               "duration_s": experiment.duration_s}
@@ -81,7 +83,7 @@ def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mc
                       recorder if recorder_subscribes else 0),
                   "min_diagnostics_subscribers": len(specs) + 1 + recorder,
                   "participants": [*ours, *external_controllers],
-                  "awaited_participants": ours},
+                  "awaited_participants": ours, "markers_rate_hz": MARKERS_RATE_HZ},
         "trajectory": {**common, "min_reference_subscribers": n_controllers + (
             recorder if recorder_subscribes else 0)},
         **{spec.name: {**common, "controller_name": spec.name, "scheme": spec.scheme,
@@ -90,16 +92,19 @@ def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mc
     }
     if bag is not None:
         params["recorder"] = {**common, "bag_path": str(bag), "storage": storage,
-                              "compression": compression, "command_publishers": n_controllers}
+                              "compression": compression, "command_publishers": n_controllers,
+                              "markers_rate_hz": MARKERS_RATE_HZ}
     return params
 
 
 def run_composed(experiment: Experiment, bag: Path | None = None, storage: str = "mcap",
                  compression: str = "none", timeout_s: float = 600.0,
                  progress: Callable[[int], None] | None = None,
-                 external_controllers: tuple[str, ...] = ()) -> GraphResult:
+                 external_controllers: tuple[str, ...] = (),
+                 node_overrides: Mapping[str, Mapping[str, Any]] | None = None) -> GraphResult:
     """All nodes in this process on one EventsExecutor; the recorder, if any, is handed every
-    loop message by its publisher (no DDS subscription, see RecorderNode ``in_process``)."""
+    loop message by its publisher (no DDS subscription, see RecorderNode ``in_process``).
+    ``node_overrides``: node name -> parameters set on top of `node_parameters`'."""
     from rclpy.experimental import EventsExecutor
 
     from pkm_ros.nodes.controller_node import ControllerNode
@@ -109,6 +114,8 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
 
     params = node_parameters(experiment, bag, storage, compression, recorder_subscribes=False,
                              external_controllers=external_controllers)
+    for name, values in (node_overrides or {}).items():
+        params[name].update(values)
     # one process, one DDS participant: our nodes cannot die apart, and Fast DDS reports no
     # liveliness between the endpoints of one participant (awaiting it hung the run)
     params["plant"]["awaited_participants"] = []

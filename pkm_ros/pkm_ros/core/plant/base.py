@@ -8,6 +8,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from pkm_ros.core.errors import EndStopError
+from pkm_ros.core.plant.view import MechanismView
 from pkm_ros.core.types import Measurement, Truth
 
 
@@ -59,6 +60,11 @@ class Plant(ABC):
     @abstractmethod
     def joint_coordinates(self) -> tuple[np.ndarray, np.ndarray]:
         """Exact position and velocity of every joint coordinate, for display only."""
+
+    def mechanism_view(self) -> MechanismView | None:
+        """Links, frames and obstacles at the present exact state for a viewer (None: this
+        plant has no geometry to show)."""
+        return None
 
     @property
     def max_loop_closure_gap_m(self) -> float:

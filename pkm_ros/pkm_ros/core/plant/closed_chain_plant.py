@@ -36,6 +36,7 @@ from pkm_ros.core.plant.friction import LuGreFriction
 from pkm_ros.core.plant.ratings import RatingsMonitor
 from pkm_ros.core.plant.sensors import DriveSignal, Encoder
 from pkm_ros.core.plant.transmission import CompliantTransmission
+from pkm_ros.core.plant.view import MechanismView, MechanismViewer, SphereObstacle
 from pkm_ros.core.plant.wrench_sensor import WrenchSensor, WrenchSensorConfig, subtree_mass_com
 from pkm_ros.core.types import Measurement, Truth
 
@@ -135,6 +136,7 @@ class _AppliedContact:
         self.model = model
         self.data = model.createData()
         self.law = SphereContact(config)
+        self.config = config
         self.tool = _frame_id(model, config.tool, f"{where}.tool")
         self.body = _frame_id(model, config.body, f"{where}.body")
         self.tool_joint = model.frames[self.tool].parentJoint
@@ -204,6 +206,7 @@ class ClosedChainPlant(Plant):
         self.n_actuators = n = len(mechanism.actuator_names)
         self.chain = ClosedChain(model, mechanism.constraints, integrator)
         self._neutral_q = pin.neutral(model)
+        self._viewer: MechanismViewer | None = None
         ids = mechanism.joint_ids()
         self._v_indices = np.array([model.joints[j].idx_v for j in ids])
         self._q_index = _as_slice(np.array([model.joints[j].idx_q for j in ids]))
@@ -527,6 +530,16 @@ class ClosedChainPlant(Plant):
         for joint, name in zip(model.joints[1:], list(model.names)[1:]):
             names += [name] if joint.nv == 1 else [f"{name}/{k}" for k in range(joint.nv)]
         return tuple(names)
+
+    def mechanism_view(self) -> MechanismView:
+        """The links, named frames and obstacles at the present exact state, for display
+        only (its own kinematics buffer, built on the first call)."""
+        if self._viewer is None:
+            obstacles = [SphereObstacle(c.body, c.centre, c.config.radius_m)
+                         for c in self._contacts]
+            self._viewer = MechanismViewer(self.chain.model, self.mechanism.constraints,
+                                           obstacles)
+        return self._viewer.view(self.chain.q)
 
     def joint_coordinates(self) -> tuple[np.ndarray, np.ndarray]:
         """Exact position and velocity of every joint coordinate (`joint_coordinate_names`),

@@ -1,0 +1,106 @@
+"""/pkm/markers: the mechanism as a MarkerArray a viewer (RViz, Foxglove) receives over real
+topics, and whose bytes an independent CDR reader turns back into the plant's view."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import rclpy
+import yaml
+from numpy.testing import assert_array_equal
+from rclpy.context import Context
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.typesys import Stores, get_typestore
+from support import pkm
+from visualization_msgs.msg import MarkerArray
+
+from pkm_interfaces_py import topics
+from pkm_interfaces_py.cdr import stamp_ns
+from pkm_ros.core.experiment import load_experiment
+from pkm_ros.core.plant.assembly import build_plant
+from pkm_ros.core.robots import load_robot
+from pkm_ros.core.trajectories import build_trajectory
+from pkm_ros.nodes.markers import FIRST_OBSTACLE, FRAMES, LINKS, MarkerArraySerializer
+from pkm_ros.tools.render import view_from_markers
+
+MODULES = {"plant": "plant_node", "trajectory": "trajectory_node",
+           "controller": "controller_node"}
+
+
+def test_the_markers_bytes_hold_the_view_exactly() -> None:
+    """H-4 with its workpiece: rosbags' CDR reader turns the serializer's bytes back into the
+    same links, frames and obstacle (exact floats), ids 0, 1, 2 in frame world, and the stamp
+    sits where the recorder reads it (byte 8)."""
+    experiment = load_experiment("h4_ellipse_impedance")
+    robot = load_robot(experiment.robot)
+    plant = build_plant(robot)
+    plant.reset(build_trajectory(experiment.trajectory, robot).start_pose())
+    view = plant.mechanism_view()
+    data = MarkerArraySerializer().serialize(1_234_567_891, view)
+    assert stamp_ns(data, 8) == 1_234_567_891
+    msg = get_typestore(Stores.ROS2_JAZZY).deserialize_cdr(
+        data, "visualization_msgs/msg/MarkerArray")
+    assert [m.id for m in msg.markers] == [LINKS, FRAMES, FIRST_OBSTACLE]
+    assert {m.header.frame_id for m in msg.markers} == {"world"}
+    back = view_from_markers(msg)
+    assert_array_equal(back.segments_m, view.segments_m)
+    assert_array_equal(np.array(list(back.frames_m.values())),
+                       np.array(list(view.frames_m.values())))
+    assert_array_equal(back.spheres[0].centre_m, view.spheres[0].centre_m)
+    assert back.spheres[0].radius_m == view.spheres[0].radius_m
+
+
+def test_a_viewer_gets_the_mechanism_at_the_markers_rate(ros_domain: int,
+                                                         tmp_path: Path) -> None:
+    """A 0.2 s planar run at 2 kHz with `markers_rate_hz` 100: a viewer subscribing as RViz
+    does with Transient Local durability receives a MarkerArray every 10 ms of sim time from
+    t = 0 to the last step, each with the plant's links and named frames."""
+    experiment = load_experiment("planar_p2p_pid")
+    robot = load_robot(experiment.robot)
+    plant = build_plant(robot)
+    plant.reset(build_trajectory(experiment.trajectory, robot).start_pose())
+    n_links = len(plant.mechanism_view().segments_m)
+    assert pkm("params", "planar_p2p_pid", "--out", "params", "--duration", "0.2",
+               cwd=tmp_path).returncode == 0
+    plant_file = tmp_path / "params" / "plant.yaml"
+    data = yaml.safe_load(plant_file.read_text())
+    data["plant"]["ros__parameters"]["markers_rate_hz"] = 100.0
+    plant_file.write_text(yaml.safe_dump(data))
+    context = Context()
+    rclpy.init(context=context, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    received: list[MarkerArray] = []
+    processes: list[subprocess.Popen[bytes]] = []
+    try:
+        node = rclpy.create_node("markers_viewer", context=context)
+        node.create_subscription(MarkerArray, topics.MARKERS, received.append, QoSProfile(
+            depth=100, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        processes = [subprocess.Popen(
+            [sys.executable, "-m", f"pkm_ros.nodes.{module}", "--ros-args", "-r",
+             f"__node:={name}", "--params-file", str(tmp_path / "params" / f"{name}.yaml")],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            for name, module in MODULES.items()]
+        deadline = time.monotonic() + 120.0
+        while any(p.poll() is None for p in processes) and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        for _ in range(20):  # what is still in flight
+            executor.spin_once(timeout_sec=0.05)
+        assert [p.wait(timeout=10) for p in processes] == [0, 0, 0]
+        node.destroy_node()
+    finally:
+        for process in processes:
+            if process.poll() is None:
+                process.kill()
+        rclpy.try_shutdown(context=context)
+    stamps = [m.markers[0].header.stamp.sec * 10**9 + m.markers[0].header.stamp.nanosec
+              for m in received]
+    assert stamps == list(range(0, 200_000_001, 10_000_000)), stamps
+    assert all(len(m.markers) == 2 and len(m.markers[LINKS].points) == 2 * n_links and
+               len(m.markers[FRAMES].points) == 1 for m in received)

@@ -7,10 +7,15 @@ for it::
     python examples/pd_controller.py --ros-args -r __node:=my_pd &
     pkm run planar_p2p_pid --external-controller my_pd --bag runs/my_pd/bag
 
-It exits when the plant reports the end of the run on /diagnostics.
+With ``--forward`` it publishes as a ros2_control forward_command_controller takes commands
+instead: std_msgs/Float64MultiArray on /pkm/effort_controller/commands, no stamp, in the
+actuator order of the encoder state. It exits when the plant reports the end of the run on
+/diagnostics.
 """
 
 from __future__ import annotations
+
+import sys
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
@@ -18,8 +23,9 @@ from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import LivelinessPolicy, QoSProfile
+from rclpy.utilities import remove_ros_args
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Empty
+from std_msgs.msg import Empty, Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
 KP = 5.0e4  # [N/m]
@@ -35,13 +41,16 @@ def stamp_ns(stamp) -> int:
 class PdController(Node):
     """Answers every encoder state with the command of the same stamp."""
 
-    def __init__(self) -> None:
+    def __init__(self, forward: bool = False) -> None:
         super().__init__("my_pd")
+        self.forward = forward
         self.reference: dict[int, dict[str, tuple[float, float]]] = {}  # stamp -> name -> (q, v)
         self.waiting: list[JointState] = []  # states whose reference has not arrived yet
         self.previous: dict[str, tuple[int, float]] = {}  # name -> (stamp, position)
         self.finished = False
-        self.commands = self.create_publisher(JointState, "/pkm/command/effort", 10)
+        self.commands = self.create_publisher(
+            *((Float64MultiArray, "/pkm/effort_controller/commands") if forward else
+              (JointState, "/pkm/command/effort")), 10)
         self.create_subscription(JointState, "/pkm/encoder_state", self.on_state, 10)
         self.create_subscription(JointTrajectory, "/pkm/reference/joint", self.on_reference, 10)
         self.create_subscription(DiagnosticArray, "/diagnostics", self.on_diagnostics, 10)
@@ -78,7 +87,8 @@ class PdController(Node):
             q_ref, v_ref = reference[name]
             u = KP * (q_ref - q) + KD * (v_ref - v)
             command.effort.append(max(-FORCE_LIMIT_N, min(FORCE_LIMIT_N, u)))
-        self.commands.publish(command)
+        self.commands.publish(Float64MultiArray(data=command.effort) if self.forward else
+                              command)
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
         """The plant's OK "done" or its ERROR ends the run."""
@@ -91,7 +101,7 @@ class PdController(Node):
 def main(args: list[str] | None = None) -> int:
     """Spin until the plant reports the end of the run."""
     rclpy.init(args=args)
-    node = PdController()
+    node = PdController(forward="--forward" in remove_ros_args(args or sys.argv)[1:])
     try:
         while rclpy.ok() and not node.finished:
             rclpy.spin_once(node, timeout_sec=0.1)

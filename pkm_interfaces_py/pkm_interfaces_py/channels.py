@@ -39,7 +39,8 @@ class Channel:
         optional: Present only when the robot's plant has it (e.g. motor currents).
         per_step: Published once per control step (else decimated or on events).
         stamp_offset: Byte offset of the message's stamp in its CDR (after the 4-byte
-            encapsulation; a MarkerArray's first marker stamp follows the sequence length).
+            encapsulation; a MarkerArray's first marker stamp follows the sequence length);
+            -1 for a message without one (the recorder stamps it with its step).
     """
 
     topic: str
@@ -57,6 +58,7 @@ class Channel:
 JOINT_STATE = "sensor_msgs/msg/JointState"
 WRENCH_STAMPED = "geometry_msgs/msg/WrenchStamped"
 TRAJECTORY = "trajectory_msgs/msg/JointTrajectory"
+FLOAT64_ARRAY = "std_msgs/msg/Float64MultiArray"
 
 
 def _truth_effort(topic: str, attribute: str, names: str, content: str,
@@ -78,6 +80,13 @@ CHANNELS: tuple[Channel, ...] = (
             {"command": "effort"}),
     Channel(topics.command_topic("voltage"), JOINT_STATE, "controller",
             "effort = motor voltages [V], by actuator name", {"command": "effort"}),
+    Channel(topics.forward_command_topic("effort"), FLOAT64_ARRAY, "controller",
+            "data = efforts in actuator order, no stamp: the answer to the last state "
+            "(ros2_control forward_command_controller style)", {"command": "data"},
+            stamp_offset=-1),
+    Channel(topics.forward_command_topic("voltage"), FLOAT64_ARRAY, "controller",
+            "data = motor voltages [V] in actuator order, no stamp", {"command": "data"},
+            stamp_offset=-1),
     Channel(topics.REFERENCE_JOINT, TRAJECTORY, "trajectory",
             "stamped chunks of actuator references",
             {"reference_q": "positions", "reference_q_dot": "velocities"}, per_step=False),
@@ -134,8 +143,10 @@ def recorded_topics(command_kind: str, present: tuple[str, ...] = (),
     the fixed ones, the optional ones in ``present`` and the measured wrench of each sensor
     named in ``force_sensors`` (`topics.force_sensor_topic`, WrenchStamped)."""
     command = topics.command_topic(command_kind)
+    forward = topics.forward_command_topic(command_kind)
     recorded = {c.topic: c.msgtype for c in CHANNELS
-                if (c.source != "controller" or c.topic in (command, topics.CONTROLLER_STATE))
+                if (c.source != "controller" or
+                    c.topic in (command, forward, topics.CONTROLLER_STATE))
                 and (not c.optional or c.topic in present or c.topic == topics.CONTROLLER_STATE)}
     recorded.update((topics.force_sensor_topic(name), WRENCH_STAMPED) for name in force_sensors)
     return recorded

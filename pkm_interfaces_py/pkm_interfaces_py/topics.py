@@ -63,6 +63,14 @@ def command_topic(command_kind: str) -> str:
                          f"{', '.join(_COMMAND)})") from None
 
 
+def forward_command_topic(command_kind: str) -> str:
+    """The stampless command topic for ``effort`` or ``voltage`` actuators: std_msgs/
+    Float64MultiArray ``data`` in the robot's actuator order, as ros2_control's
+    forward_command_controller takes them (``/<controller name>/commands``)."""
+    command_topic(command_kind)  # the same kinds, the same error
+    return f"/pkm/{command_kind}_controller/commands"
+
+
 def is_run_end(name: str, message: str, level: int | bytes) -> bool:
     """Whether a /diagnostics status is the plant's end of the run: its "done" (OK) or the
     error that stopped it (ERROR); the plant's OK "started" and its warnings are not.

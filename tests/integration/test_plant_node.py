@@ -12,6 +12,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
 
 from pkm_interfaces_py import topics
 from pkm_ros.core.config import resolve
@@ -151,6 +152,48 @@ def test_a_joint_claimed_by_two_controllers_is_refused(ros_domain: int) -> None:
     assert plant.outcome is not None and plant.outcome[0] == b"\x02", plant.outcome
     assert "actuator d1 is claimed by two controllers" in plant.outcome[1]
     assert plant.k == 0
+
+
+class ForwardController(Node):
+    """Answers every state as a ros2_control forward_command_controller's client would: a
+    default-QoS Float64MultiArray in actuator order, no stamp; three values at step 2 and a
+    NaN at step 4."""
+
+    def __init__(self, context: Context) -> None:
+        super().__init__("forward", context=context)
+        self.pub = self.create_publisher(Float64MultiArray,
+                                         topics.forward_command_topic("effort"), 10)
+        self.create_subscription(JointState, topics.ENCODER_STATE, self.on_state, 10)
+        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.on_diag, 10)
+        self.steps = 0
+        self.warnings: list[str] = []
+
+    def on_state(self, msg: JointState) -> None:
+        k = self.steps
+        self.steps += 1
+        data = {2: [0.7, -0.4, 1.0], 4: [float("nan"), -0.4]}.get(k, [0.7, -0.4])
+        self.pub.publish(Float64MultiArray(data=data))
+
+    def on_diag(self, msg: DiagnosticArray) -> None:
+        self.warnings += [s.message for s in msg.status if s.level == DiagnosticStatus.WARN]
+
+
+def test_forward_commands_in_actuator_order_drive_the_plant(ros_domain: int) -> None:
+    """Float64MultiArray commands (d1, d3 order) drive all 10 steps; a wrong length and a NaN
+    are each rejected with a WARN, the last safe command held."""
+    nodes: list[ForwardController] = []
+
+    def make(context: Context) -> ForwardController:
+        nodes.append(ForwardController(context))
+        return nodes[-1]
+
+    plant = run_plant_with(ros_domain, [make])
+    assert plant.outcome is not None and plant.outcome[1] == "done", plant.outcome
+    assert plant.k == 10 and plant.rejected_commands == 2
+    np.testing.assert_allclose(plant.plant.truth().actuator_effort, [0.7, -0.4], rtol=0)
+    warnings = " | ".join(nodes[0].warnings)
+    assert "2 names but 3 values" in warnings, warnings
+    assert "NaN" in warnings, warnings
 
 
 def test_a_plant_whose_run_ends_in_error_exits_with_status_3(ros_domain: int) -> None:

@@ -8,6 +8,7 @@ from types import SimpleNamespace
 
 from rclpy.parameter import Parameter
 
+from pkm_interfaces_py import topics
 from pkm_ros.bags.reader import custom_data
 from pkm_ros.core.experiment import load_experiment
 from pkm_ros.nodes.common import OK, ros_context
@@ -50,6 +51,71 @@ def test_a_complete_run_records_no_error(ros_domain: int, tmp_path: Path) -> Non
     """With a command for every step there is nothing to report."""
     assert _close_after(tmp_path / "bag", 10, 10) == []
     assert RECORDING_ERRORS not in custom_data(tmp_path / "bag")
+
+def _stamped(k: int, period_ns: int) -> bytes:
+    """A loop message whose stamp (after the CDR encapsulation) is step ``k``."""
+    sec, nanosec = divmod(k * period_ns, 1_000_000_000)
+    return b"\x00\x01\x00\x00" + struct.pack("<iI", sec, nanosec) + b"u"
+
+
+def _record_forward(bag: Path, sequence: list[tuple[str, int]], steps: int) -> list[str]:
+    """Hand a recorder encoder states and stampless (Float64MultiArray) commands in the
+    order ``sequence`` gives (("state", k) or ("forward", i)), end a run of ``steps`` OK
+    and return its errors."""
+    experiment = load_experiment("planar_p2p_pid")
+    assert experiment.source is not None
+    with ros_context() as context:
+        recorder = RecorderNode(context=context, parameter_overrides=[
+            Parameter("experiment", value=str(experiment.source)),
+            Parameter("bag_path", value=str(bag))])
+        try:
+            plant, controller = SimpleNamespace(record=None), SimpleNamespace(record=None)
+            recorder.attach(topics.ENCODER_STATE, plant)
+            recorder.attach(recorder.forward_topic, controller)
+            for kind, k in sequence:
+                if kind == "state":
+                    plant.record(_stamped(k, experiment.period_ns))
+                else:
+                    controller.record(b"\x00\x01\x00\x00" + struct.pack("<id", k, 0.5))
+            recorder.run_end_values = {"steps": str(steps)}
+            recorder.run_ended.set_result(OK)
+            recorder.close()
+            return recorder.errors
+        finally:
+            recorder.destroy_node()
+
+
+def _forward_times(bag: Path) -> list[int]:
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bag]) as reader:
+        connections = [c for c in reader.connections
+                       if c.topic == topics.forward_command_topic("effort")]
+        return [t for _, t, _ in reader.messages(connections=connections)]
+
+
+def test_a_stampless_command_is_recorded_at_the_step_it_answers(ros_domain: int,
+                                                                tmp_path: Path) -> None:
+    """Each Float64MultiArray command is written at the stamp of the state it answers, also
+    when it reaches the recorder before that state (over DDS it can): bag times 0, 0.5, 1 ms
+    for the answers to states 0, 1, 2 of the 2 kHz stage."""
+    sequence = [("state", 0), ("forward", 0), ("forward", 1), ("state", 1), ("state", 2),
+                ("forward", 2)]
+    errors = _record_forward(tmp_path / "bag", sequence, 2)
+    assert _forward_times(tmp_path / "bag") == [0, 500_000, 1_000_000]
+    assert not [e for e in errors if "stampless" in e], errors
+
+
+def test_more_stampless_commands_than_states_fail_the_recording(ros_domain: int,
+                                                                tmp_path: Path) -> None:
+    """An extra stampless command (one that answered no state: the plant cannot tell it from
+    the next answer) is an error of the recording, naming the topic and the counts."""
+    sequence = [("state", 0), ("forward", 0), ("forward", 1), ("state", 1), ("forward", 2),
+                ("state", 2), ("forward", 3)]
+    errors = _record_forward(tmp_path / "bag", sequence, 2)
+    assert "/pkm/effort_controller/commands: 4 stampless commands for the run's 3 states" \
+        in " | ".join(errors), errors
+
 
 def test_report_prints_the_recording_errors_and_fails(tmp_path: Path, capsys) -> None:
     """`pkm report` on a bag whose recorder reported missing commands says so, exit 1."""

@@ -45,6 +45,37 @@ def test_example_controller_drives_the_planar_stage(ros_domain: int, tmp_path: P
     assert final_error.max() < 5e-5, final_error
 
 
+@pytest.mark.parametrize("runner", [run_composed, run_processes], ids=["composed", "processes"])
+def test_stampless_forward_commands_drive_the_stage_as_stamped_ones_do(
+        ros_domain: int, tmp_path: Path, runner) -> None:
+    """The example with ``--forward`` (Float64MultiArray on /pkm/effort_controller/commands,
+    no stamp, as a ros2_control forward_command_controller takes them) drives 0.05 s of the
+    planar stage: bitwise the encoder trace and commands of the same law sending stamped
+    JointStates, and the bag holds each command at the step it answered."""
+    experiment = load_experiment("planar_p2p_pid").with_overrides(duration_s=0.05)
+    records = {}
+    for mode in ("stamped", "forward"):
+        controller = subprocess.Popen(
+            [sys.executable, str(EXAMPLE), *(("--forward",) if mode == "forward" else ()),
+             "--ros-args", "-r", "__node:=my_pd"], stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT)
+        try:
+            result = runner(experiment, tmp_path / mode, external_controllers=("my_pd",),
+                            timeout_s=120.0)
+            assert result.ok and result.steps == experiment.n_steps, (mode, result.message)
+            assert controller.wait(timeout=10.0) == 0
+        finally:
+            if controller.poll() is None:
+                controller.kill()
+            controller.wait()
+        records[mode] = read_record(tmp_path / mode, ("x", "y"), "effort")
+        assert custom_data(tmp_path / mode)["pkm/command_publishers"] == "my_pd"
+    stamped, forward = records["stamped"], records["forward"]
+    assert np.all(np.isfinite(forward.command[:-1]))
+    np.testing.assert_array_equal(forward.encoder, stamped.encoder)
+    np.testing.assert_array_equal(forward.command[:-1], stamped.command[:-1])
+
+
 def test_regress_replays_a_run_to_the_example_controller(ros_domain: int,
                                                           tmp_path: Path) -> None:
     """`regress --controller external` drives the example (which answers every state, the

@@ -135,7 +135,7 @@ class McapBagWriter(BagWriter):
         when it is None; ``once_per_stamp`` as in `BagWriter.stamped_writer`."""
         append = self._indexes[topic_id].append
         counts = self._counts
-        stamps = self._stamps
+        stamps, latest = self._stamps, self._last_ns
         pack = MESSAGE.pack_into
         unpack = STAMP.unpack_from
         seen: list[bytes] = []
@@ -150,7 +150,7 @@ class McapBagWriter(BagWriter):
                 t_ns = sec * 1_000_000_000 + nanosec
             if once_per_stamp:
                 if t_ns != last_ns:
-                    last_ns = t_ns
+                    last_ns = latest[topic_id] = t_ns
                     seen.clear()
                     stamps[topic_id] += 1
                 elif data in seen:

@@ -78,7 +78,9 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
     typestore = get_typestore(Stores.ROS2_JAZZY)
     commands = {topics.command_topic(command_kind),
                 *topics.LEGACY_COMMAND_TOPICS.get(command_kind, ())}
-    wanted = {topics.ENCODER_STATE, *commands, topics.REFERENCE_JOINT, topics.REFERENCE_TASK,
+    forward = topics.forward_command_topic(command_kind)
+    wanted = {topics.ENCODER_STATE, *commands, forward, topics.REFERENCE_JOINT,
+              topics.REFERENCE_TASK,
               topics.TRUTH_POSE, topics.TRUTH_TASK, topics.TRUTH_ACTUATORS, topics.DIAGNOSTICS,
               topics.CONTROLLER_STATE, *topics.TRUTH_CHANNELS}
     command_parts: dict[int, list[object]] = {}  # stamp -> command messages (by name)
@@ -91,11 +93,13 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
     reader = open_reader(path)
     try:
         connections = [c for c in reader.connections if c.topic in wanted]
-        for connection, _, raw in messages(reader, connections):
+        for connection, bag_ns, raw in messages(reader, connections):
             msg = typestore.deserialize_cdr(raw, connection.msgtype)
             store = per_topic[connection.topic]
             if connection.topic == topics.DIAGNOSTICS:
                 status.update(plant_final_status(msg))
+            elif connection.topic == forward:  # stampless: the recorder's step is its time
+                command_parts.setdefault(bag_ns, []).append(msg)
             elif connection.topic in commands:
                 t = msg.header.stamp.sec * NS + msg.header.stamp.nanosec
                 command_parts.setdefault(t, []).append(msg)
@@ -167,13 +171,14 @@ def read_record(path: Path, task_names: tuple[str, ...], command_kind: str) -> R
 def command_rows(stamps: list[int], parts: dict[int, list[Any]],
                  names: tuple[str, ...]) -> np.ndarray:
     """The command of each stamp, assembled by actuator name from the messages of every
-    controller (the first value of an actuator at a stamp counts, as in the plant); NaN where
-    no message set it."""
+    controller (the first value of an actuator at a stamp counts, as in the plant; a
+    Float64MultiArray names every actuator, in order); NaN where no message set it."""
     out = np.full((len(stamps), len(names)), np.nan)
     column = {name: j for j, name in enumerate(names)}
     for i, t in enumerate(stamps):
         for msg in parts.get(t, ()):
-            for name, value in zip(msg.name, msg.effort):
+            pairs = zip(names, msg.data) if hasattr(msg, "data") else zip(msg.name, msg.effort)
+            for name, value in pairs:
                 j = column.get(name)
                 if j is not None and np.isnan(out[i, j]):
                     out[i, j] = value

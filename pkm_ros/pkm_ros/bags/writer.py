@@ -35,6 +35,7 @@ class BagWriter:
         self.topics: list[Topic] = []
         self._counts = [0]  # index = topic id; slot 0 unused
         self._stamps = [0]  # distinct stamps per topic written `once_per_stamp`
+        self._last_ns = [0]  # latest stamp per topic written `once_per_stamp` [ns]
         self.start_ns = NEVER
         self.end_ns = 0
         self.closed = False
@@ -63,6 +64,7 @@ class BagWriter:
         self.topics.append(topic)
         self._counts.append(0)
         self._stamps.append(0)
+        self._last_ns.append(0)
         self._register(topic)
         return topic.id
 
@@ -85,7 +87,7 @@ class BagWriter:
         write = self.write
         if not once_per_stamp:
             return lambda data: write(topic_id, stamp_ns(data, stamp_offset), data)
-        stamps = self._stamps
+        stamps, latest = self._stamps, self._last_ns
         seen: list[bytes] = []
         last_ns = -1
 
@@ -93,7 +95,7 @@ class BagWriter:
             nonlocal last_ns
             t_ns = stamp_ns(data, stamp_offset)
             if t_ns != last_ns:
-                last_ns = t_ns
+                last_ns = latest[topic_id] = t_ns
                 seen.clear()
                 stamps[topic_id] += 1
             elif data in seen:
@@ -102,6 +104,26 @@ class BagWriter:
             write(topic_id, t_ns, data)
 
         return write_once
+
+    def step_writer(self, topic_id: int, clock_topic_id: int,
+                    period_ns: int) -> Callable[[bytes], None]:
+        """The recorder's callback for a topic whose messages carry no stamp and answer the
+        loop's states one for one (Float64MultiArray commands): each is written at the latest
+        stamp of ``clock_topic_id`` (the encoder state, written ``once_per_stamp``), or one
+        period after the topic's previous message when that is later (the answer to state k
+        can reach a recorder over DDS before state k itself). Counts distinct stamps.
+        """
+        write, stamps, latest = self.write, self._stamps, self._last_ns
+        previous_ns = -period_ns
+
+        def write_at_step(data: bytes) -> None:
+            nonlocal previous_ns
+            t_ns = max(latest[clock_topic_id], previous_ns + period_ns)
+            previous_ns = t_ns
+            stamps[topic_id] += 1
+            write(topic_id, t_ns, data)
+
+        return write_at_step
 
     def distinct_stamps(self, topic_id: int) -> int:
         """Distinct stamps written so far on a topic written ``once_per_stamp``."""

@@ -13,12 +13,14 @@ import json
 import time
 from typing import Any
 
+import numpy as np
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
 from visualization_msgs.msg import MarkerArray
 
 from pkm_interfaces_py import cdr, convert, qos, topics
@@ -150,6 +152,12 @@ class PlantNode(Node):
             JointState, topics.command_topic(self.plant.command_kind), self.on_command,
             qos.COMMAND_READER, event_callbacks=SubscriptionEventCallbacks(
                 incompatible_qos=self.on_incompatible_command_publisher))
+        # ros2_control-style stampless commands (Float64MultiArray in actuator order)
+        self._forward_sub = self.create_subscription(
+            Float64MultiArray, topics.forward_command_topic(self.plant.command_kind),
+            self.on_forward_command, qos.COMMAND_READER,
+            event_callbacks=SubscriptionEventCallbacks(
+                incompatible_qos=self.on_incompatible_command_publisher))
         self._watchdog = self.create_timer(0.01, self.on_watchdog)
         # the other nodes of the graph, by name: one whose process is gone ends the run
         participants = declare(self, "participants", [], node_names,
@@ -206,7 +214,8 @@ class PlantNode(Node):
             self.finish(ERROR, f"no command for t = {self.k * self.period_s:.6f} s within "
                                f"{self.command_timeout_s:g} s (missing: "
                                f"{', '.join(self.assembler.missing())})")
-        elif idle > self.resend_after_s * (self._resends + 1):
+        elif idle > self.resend_after_s * (self._resends + 1) and \
+                not self._forward_sub.get_publisher_count():
             self._resends += 1
             self.state_pub.publish(self._state_data)
 
@@ -233,7 +242,24 @@ class PlantNode(Node):
             return
         if convert.stamp_ns(msg.header.stamp) != self.k * self.period_ns:
             return  # a stale duplicate (answer to a re-published state) or from the future
-        reason = self.assembler.add(names, convert.as_numpy(msg.effort), self.pipeline.last_safe)
+        self._take(names, convert.as_numpy(msg.effort))
+
+    def on_forward_command(self, msg: Float64MultiArray) -> None:
+        """Take a stampless command (every actuator, in the robot's order) as the answer to
+        the state just published. Nothing tells an extra message from the next step's answer,
+        so a controller sends exactly one per state; states are never re-published while
+        such a publisher is matched (the answer to a re-sent state would be one extra)."""
+        if not self.started or self.done.done():
+            return
+        names = self.robot.actuator_names
+        conflict = self.assembler.claim(names)
+        if conflict:
+            self.finish(ERROR, f"t = {self.k * self.period_s:.6f} s: {conflict}")
+            return
+        self._take(names, convert.as_numpy(msg.data))
+
+    def _take(self, names: tuple[str, ...], values: np.ndarray) -> None:
+        reason = self.assembler.add(names, values, self.pipeline.last_safe)
         if reason:
             self._report_rejection(reason)
         if not self.assembler.complete:

@@ -135,14 +135,19 @@ class RecorderNode(Node):
                 continue
             profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP
             topic_id = self.writer.add_topic(topic, msgtype, [qos.offered_qos_for_bag(profile)])
-            self._writers[topic] = self.writer.stamped_writer(
-                topic_id, once_per_stamp=topic != topics.DIAGNOSTICS,
-                stamp_offset=channels.stamp_offset(topic))
             self._topic_ids[topic] = topic_id
             self._types[topic] = msgtype
+            if channels.stamp_offset(topic) >= 0:
+                self._writers[topic] = self.writer.stamped_writer(
+                    topic_id, once_per_stamp=topic != topics.DIAGNOSTICS,
+                    stamp_offset=channels.stamp_offset(topic))
         self.command_topic = topics.command_topic(robot.command_kind)
-        self._gate = ((self.command_topic, self.command_publishers),
-                      (topics.REFERENCE_JOINT, 1), (topics.DIAGNOSTICS, 1)) \
+        self.forward_topic = topics.forward_command_topic(robot.command_kind)
+        self._writers[self.forward_topic] = self.writer.step_writer(
+            self._topic_ids[self.forward_topic], self._topic_ids[topics.ENCODER_STATE],
+            experiment.period_ns)
+        self._gate = (((self.command_topic, self.forward_topic), self.command_publishers),
+                      ((topics.REFERENCE_JOINT,), 1), ((topics.DIAGNOSTICS,), 1)) \
             if wait_for_peers else ()
         self.run_ended = Future()
         finish_with_plant(self, self.run_ended)
@@ -170,7 +175,8 @@ class RecorderNode(Node):
                                                 not self.in_process and not self.ready()):
                 continue
             local = len(self._attached.get(topic, ()))
-            if topic in (self.command_topic, topics.DIAGNOSTICS) and local == 0:
+            if topic in (self.command_topic, self.forward_topic, topics.DIAGNOSTICS) and \
+                    local == 0:
                 # VOLATILE whatever the publishers: subscribe before they exist, so that a
                 # late publisher discovers this reader as early as the plant's (a reader
                 # created on discovering the writer is matched by the writer only later,
@@ -188,9 +194,10 @@ class RecorderNode(Node):
             self._discovery_timer = self.create_timer(DISCOVERY_PERIOD_S[1], self.on_discovery)
 
     def _note_command_nodes(self) -> None:
-        for info in self.get_publishers_info_by_topic(self.command_topic):
-            if info.node_name != UNKNOWN_NODE:  # DDS knows the endpoint before its node name
-                self._command_nodes.add(info.node_name)
+        for topic in (self.command_topic, self.forward_topic):
+            for info in self.get_publishers_info_by_topic(topic):
+                if info.node_name != UNKNOWN_NODE:  # DDS knows the endpoint before its name
+                    self._command_nodes.add(info.node_name)
 
     def _subscribe(self, topic: str, offered: list[Any]) -> None:
         # the DDS subscription also receives this process's publishers: stop their hand-over
@@ -200,7 +207,7 @@ class RecorderNode(Node):
         profile = qos.reader_compatible_with(
             offered, depth=qos.DIAGNOSTICS.depth if topic == topics.DIAGNOSTICS else
             qos.LOOP_DEPTH)
-        if topic in (self.command_topic, topics.DIAGNOSTICS):
+        if topic in (self.command_topic, self.forward_topic, topics.DIAGNOSTICS):
             # Users' nodes publish these with default QoS (volatile); ours publish commands
             # only after the gate, and the gate waits for this subscription to match the plant.
             profile.durability = DurabilityPolicy.VOLATILE
@@ -214,12 +221,14 @@ class RecorderNode(Node):
 
     @property
     def command_stamps(self) -> int:
-        """Distinct stamps among the recorded commands."""
-        return self.writer.distinct_stamps(self._topic_ids[self.command_topic])
+        """Distinct stamps among the recorded commands (by name, or stampless: the more)."""
+        return max(self.writer.distinct_stamps(self._topic_ids[topic])
+                   for topic in (self.command_topic, self.forward_topic))
 
     def _check_commands_complete(self) -> None:
         """A run that ended OK has a command for each of its steps: fewer in the bag means
-        the recorder missed some (a publisher it matched too late)."""
+        the recorder missed some (a publisher it matched too late); more stampless commands
+        than states means a controller sent one that answered none."""
         values = getattr(self, "run_end_values", {})
         if not self._gate or not self.run_ended.done() or self.run_ended.result() != OK or \
                 "steps" not in values:
@@ -228,6 +237,11 @@ class RecorderNode(Node):
         if self.command_stamps < steps:
             self._fail(f"{self.command_topic}: the bag holds commands for {self.command_stamps}"
                        f" of the run's {steps} steps")
+        stampless = self.writer.distinct_stamps(self._topic_ids[self.forward_topic])
+        if stampless > steps + 1:
+            self._fail(f"{self.forward_topic}: {stampless} stampless commands for the run's "
+                       f"{steps + 1} states: one answered no state, and the plant applied "
+                       "(and the bag holds) every later one a step late")
 
     def on_gone(self, name: str, why: str) -> None:
         """The plant's process is gone: the bag ends here, incomplete."""
@@ -243,10 +257,12 @@ class RecorderNode(Node):
         """Every declared loop publisher (the gate: commands, references) is recorded: matched
         for ``GATE_SETTLE_S`` (the publisher's side of the match lags this reader's, and a
         VOLATILE publisher sends nothing to a reader it has not matched yet)."""
-        for topic, needed in self._gate:
-            subscription = self._bag_subscriptions.get(topic)
-            matched = subscription.get_publisher_count() if subscription is not None else \
-                len(self._attached.get(topic, ()))
+        for gate_topics, needed in self._gate:
+            matched = 0
+            for topic in gate_topics:
+                subscription = self._bag_subscriptions.get(topic)
+                matched += subscription.get_publisher_count() if subscription is not None \
+                    else len(self._attached.get(topic, ()))
             if matched < needed:
                 self._matched_since = None
                 return False

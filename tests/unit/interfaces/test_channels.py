@@ -22,11 +22,13 @@ def test_every_channel_names_a_unique_topic_and_existing_fields() -> None:
 
 
 def test_recorded_topics_follow_the_command_interface_and_the_plant() -> None:
-    """A voltage robot records the voltage topic, not the effort one, and the optional truth
-    channels only when its plant has them."""
+    """A voltage robot records the voltage topics (by name and forward), not the effort ones,
+    and the optional truth channels only when its plant has them."""
     voltage = channels.recorded_topics("voltage", (topics.TRUTH_MOTOR_CURRENT,))
     assert topics.command_topic("voltage") in voltage
+    assert voltage[topics.forward_command_topic("voltage")] == "std_msgs/msg/Float64MultiArray"
     assert topics.command_topic("effort") not in voltage
+    assert topics.forward_command_topic("effort") not in voltage
     assert topics.TRUTH_MOTOR_CURRENT in voltage and topics.TRUTH_INTERNAL_FORCES in voltage
     effort = channels.recorded_topics("effort")
     assert topics.TRUTH_MOTOR_CURRENT not in effort and topics.TRUTH_SENSOR_WRENCH not in effort

@@ -28,3 +28,12 @@ def test_unknown_command_kind_is_refused() -> None:
     assert topics.command_topic("effort") == "/pkm/command/effort"
     assert topics.LEGACY_COMMAND_TOPICS["effort"] == ("/pkm/command/force",
                                                       "/pkm/command/torque")
+
+
+def test_forward_commands_have_one_topic_per_command_kind() -> None:
+    """Float64MultiArray commands go to ``/pkm/<kind>_controller/commands`` for the same two
+    kinds, refused alike otherwise."""
+    assert topics.forward_command_topic("effort") == "/pkm/effort_controller/commands"
+    assert topics.forward_command_topic("voltage") == "/pkm/voltage_controller/commands"
+    with pytest.raises(ValueError, match="effort, voltage"):
+        topics.forward_command_topic("position")

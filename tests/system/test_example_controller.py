@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import wait_for_sim_time
 
 from pkm_ros.bags.reader import custom_data, read_record
 from pkm_ros.core.experiment import load_experiment
@@ -143,8 +144,8 @@ def test_a_late_default_qos_controller_misses_nothing(ros_domain: int, tmp_path:
 
 def test_a_killed_example_ends_the_composed_run_within_two_seconds(ros_domain: int,
                                                                     tmp_path: Path) -> None:
-    """The example announces its liveliness: SIGKILL of it mid-run ends the composed graph
-    (one process: no supervisor) within 2 s, the plant naming it."""
+    """The example announces its liveliness: SIGKILL of it mid-run (at t = 0.05 s) ends the
+    composed graph (one process: no supervisor) within 2 s, the plant naming it."""
     import signal
     import threading
     import time
@@ -156,7 +157,10 @@ def test_a_killed_example_ends_the_composed_run_within_two_seconds(ros_domain: i
     killed_at: list[float] = []
 
     def kill_later() -> None:
-        time.sleep(4.0)
+        # mid-run, once it has answered 100 states (a fixed delay was before step 0 on a
+        # loaded machine: a node killed before the plant saw it alive is caught only by the
+        # command timeout, as an external controller is watched, not awaited)
+        wait_for_sim_time(0.05, timeout_s=60.0)
         killed_at.append(time.monotonic())
         controller.send_signal(signal.SIGKILL)
 

@@ -55,8 +55,9 @@ def quick_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, An
 
 def test_quick_outcomes_are_the_committed_ones(quick_report: tuple[dict[str, Any], float, int]
                                                ) -> None:
-    """Every claim --quick decides has the outcome and deciding figure (relative 1e-3) that
-    expected.yaml commits, every claim it skips is committed as skipped, and it exits 0."""
+    """Every claim --quick decides has the outcome, deciding figure (relative 1e-3) and sweep
+    holding range that expected.yaml commits, every claim it skips is committed as skipped,
+    and it exits 0."""
     report, _, status = quick_report
     expected = yaml.safe_load((config_dir() / "reproduce" / "expected.yaml").read_text())["claims"]
     decided = {r["id"]: r for s in report["seeds"].values() for r in s["claims"]}
@@ -70,6 +71,7 @@ def test_quick_outcomes_are_the_committed_ones(quick_report: tuple[dict[str, Any
         assert not math.isnan(row["figure"] if row["figure"] is not None else math.nan)
         assert_allclose(row["figure"], want["quick"]["figure"], rtol=1e-3, atol=1e-9,
                         err_msg=claim_id)
+        assert row["holds"] == want["quick"].get("sweep"), claim_id
     assert set(decided) <= set(expected)
     assert report["differs_from_expected"] == [] and status == 0
 

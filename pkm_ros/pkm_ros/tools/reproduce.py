@@ -38,7 +38,12 @@ from pkm_ros.tools.reproduce_claims import (
     reproduce_dir,
     same_value,
 )
-from pkm_ros.tools.reproduce_readme import claim_row, render_seed_markdown, rewrite_readme
+from pkm_ros.tools.reproduce_readme import (
+    claim_row,
+    render_seed_markdown,
+    rewrite_readme,
+    sweep_holds,
+)
 from pkm_ros.tools.run import Execution, execute
 
 
@@ -213,8 +218,9 @@ def reproduce(selected: list[str], quick: bool, out: Path, readme: Path | None =
                 want = expected.get(row["id"], {}).get(mode)
                 row["expected"] = want
                 if not _agrees(row, want):
-                    differs.append(f"{row['id']}: {row['outcome']} {row['figure']:.4g}, "
-                                   f"expected {want}")
+                    differs.append(f"{row['id']}: {row['outcome']} {row['figure']:.4g}"
+                                   + (f", sweep {row['holds']}" if row["holds"] else "")
+                                   + f", expected {want}")
             report["seeds"][seed] = section
     report["differs_from_expected"] = differs
     (out / "report.json").write_text(json.dumps(report, indent=2, default=_json) + "\n")
@@ -247,7 +253,10 @@ def _sweep_runs(decided: dict[str, list[Claim]], quick: bool) -> int:
 
 
 def _agrees(row: dict[str, Any], want: dict[str, Any] | None) -> bool:
-    if not isinstance(want, dict) or want.get("outcome") != row["outcome"]:
+    """The outcome, the deciding figure (relative 1e-3) and where the sweep holds are the
+    committed ones."""
+    if not isinstance(want, dict) or want.get("outcome") != row["outcome"] or \
+            want.get("sweep") != row["holds"]:
         return False
     figure, expected = row["figure"], want.get("figure")
     if expected is None or math.isnan(figure):
@@ -293,6 +302,7 @@ def _seed_section(seed: str, block: dict[str, Any], ran: dict[str, Ran], claims:
         row = claim_row(claim, verdict)
         if claim.sweep:
             row["sweep"] = _sweep(claim, ran, quick, workdir, reporter, out, cache)
+        row["sweep_label"], row["holds"] = claim.sweep.get("label"), sweep_holds(row)
         rows.append(row)
     return {"title": block["title"], "compensators": block.get("compensators"),
             "experiments": {n: {"duration_s": r.experiment.duration_s, "shortened": r.shortened,

@@ -36,12 +36,25 @@ def _marks(row: dict[str, Any]) -> str:
     return "; ".join(marks) or "-"
 
 
+def sweep_holds(row: dict[str, Any]) -> str | None:
+    """Where a decided claim's sweep holds, in words (None: no sweep ran)."""
+    sweep = row.get("sweep")
+    return sweep["holds"] if sweep else None
+
+
 def claims_table(rows: list[dict[str, Any]]) -> list[str]:
-    """| claim | outcome | deciding figure | tolerance | marks |, one row per claim."""
-    lines = ["| claim | outcome | deciding figure | held to | marks |", "|---|---|---|---|---|"]
+    """| claim | outcome | deciding figure | tolerance | across its sweep | marks |, one row per
+    claim (a row's ``sweep_label`` and ``holds`` say where its sweep holds)."""
+    lines = ["| claim | outcome | deciding figure | held to | across its sweep | marks |",
+             "|---|---|---|---|---|---|"]
     lines += [f"| `{r['id']}`: {r['text']} | **{r['outcome']}** | {_g(r['figure'])} | "
-              f"{r['tolerance']} | {_marks(r)} |" for r in rows]
+              f"{r['tolerance']} | {_across(r)} | {_marks(r)} |" for r in rows]
     return lines
+
+
+def _across(row: dict[str, Any]) -> str:
+    holds = row.get("holds")
+    return f"{row['sweep_label']}: {holds}" if holds else "-"
 
 
 def render_seed_markdown(seed: str, section: dict[str, Any]) -> list[str]:
@@ -113,5 +126,6 @@ def expected_rows(claims: list[Claim], expected: dict[str, dict[str, Any]]) -> l
         rows.append({"seed": claim.seed, "id": claim.id, "text": claim.text,
                      "outcome": full["outcome"], "figure": float(full["figure"]),
                      "tolerance": full["tolerance"], "calibrated": claim.calibrated or None,
-                     "experimental": claim.experimental or None})
+                     "experimental": claim.experimental or None,
+                     "sweep_label": claim.sweep.get("label"), "holds": full.get("sweep")})
     return rows

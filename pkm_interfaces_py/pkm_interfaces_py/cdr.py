@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import struct
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -50,6 +51,16 @@ class _Layout:
         self.buffer += STAMP.pack(*divmod(int(t_ns), NS_PER_S))
         return offset
 
+    def int32s(self, *values: int) -> None:
+        """int32 fields."""
+        self._align(4)
+        self.buffer += struct.pack(f"<{len(values)}i", *values)
+
+    def float32s(self, *values: float) -> None:
+        """float32 fields."""
+        self._align(4)
+        self.buffer += struct.pack(f"<{len(values)}f", *values)
+
     def octet(self, value: int) -> None:
         """A byte / uint8 (no alignment)."""
         self.buffer.append(value)
@@ -84,6 +95,13 @@ class _Layout:
         self.buffer += bytes(8 * count) if values is None else \
             np.ascontiguousarray(values, dtype="<f8").tobytes()
         return offset
+
+    def points(self, points_m: np.ndarray) -> None:
+        """A geometry_msgs/Point[] sequence from (n, 3) values."""
+        values = np.ascontiguousarray(points_m, dtype="<f8").reshape(-1, 3)
+        self.count(values.shape[0])
+        if values.size:
+            self.doubles(values.size, sequence=False, values=values.ravel())
 
     def view(self, offset: int, count: int) -> np.ndarray:
         """A writable float64 view of ``count`` values at ``offset`` (call after the last field:
@@ -238,4 +256,65 @@ def diagnostic(node_name: str, level: bytes, message: str,
     for key, value in items:
         layout.string(key)
         layout.string(str(value))
-    return bytes(layout.buffer)
+    return padded(bytes(layout.buffer))
+
+
+def padded(data: bytes) -> bytes:
+    """``data`` with zeros up to a multiple of 4 bytes, as a DDS reader receives it (Fast DDS
+    pads every serialized payload so): what this process records of its own publisher is
+    then byte for byte what a recorder in another process records."""
+    return data + bytes(-len(data) % 4)
+
+
+@dataclass(frozen=True)
+class MarkerSpec:
+    """The fields of one visualization_msgs/Marker that vary (the rest are zero or empty).
+
+    Attributes:
+        ns: Namespace.
+        marker_id: Id, unique in its namespace.
+        kind: Marker type (LINE_LIST 5, SPHERE_LIST 7, SPHERE 2, ...).
+        position_m: Pose position [m] (orientation identity).
+        scale: Scale (line width in x for lines) [m].
+        rgba: Colour, each in [0, 1].
+        points_m: (n, 3) points [m] (lists and strips).
+    """
+
+    ns: str
+    marker_id: int
+    kind: int
+    position_m: tuple[float, float, float]
+    scale: tuple[float, float, float]
+    rgba: tuple[float, float, float, float]
+    points_m: np.ndarray
+
+
+def marker_array(t_ns: int, frame_id: str, markers: Sequence[MarkerSpec]) -> bytes:
+    """visualization_msgs/msg/MarkerArray (Jazzy's Marker: texture, uv_coordinates and
+    mesh_file included), action ADD, every marker stamped ``t_ns`` in ``frame_id``: padding
+    bytes zero, so the same markers are the same bytes (rclpy's serializer leaves its
+    alignment gaps uninitialized)."""
+    layout = _Layout()
+    layout.count(len(markers))
+    for marker in markers:
+        _header(layout, frame_id, t_ns)
+        layout.string(marker.ns)
+        layout.int32s(marker.marker_id, marker.kind, 0)  # id, type, action ADD
+        layout.doubles(7, sequence=False, values=np.array([*marker.position_m, 0, 0, 0, 1.0]))
+        layout.doubles(3, sequence=False, values=np.array(marker.scale))
+        layout.float32s(*marker.rgba)
+        layout.stamp(0)  # lifetime: forever
+        layout.octet(0)  # frame_locked
+        layout.points(marker.points_m)
+        layout.count(0)  # colors
+        layout.string("")  # texture_resource
+        _header(layout, "", 0)  # texture: sensor_msgs/CompressedImage
+        layout.string("")  # format
+        layout.count(0)  # data
+        layout.count(0)  # uv_coordinates
+        layout.string("")  # text
+        layout.string("")  # mesh_resource
+        layout.string("")  # mesh_file.filename
+        layout.count(0)  # mesh_file.data
+        layout.octet(0)  # mesh_use_embedded_materials
+    return padded(bytes(layout.buffer))

@@ -16,7 +16,7 @@ from pkm_ros.tools.graph import run_composed, run_processes
 TASK = ("x", "y")
 PER_STEP_TOPICS = ("/clock", "/pkm/encoder_state", "/pkm/command/effort", "/pkm/truth/pose",
                    "/pkm/truth/twist", "/pkm/truth/actuators", "/pkm/reference/joint",
-                   "/pkm/reference/task")
+                   "/pkm/reference/task", "/pkm/markers")
 
 
 def raw_messages(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
@@ -53,16 +53,18 @@ def test_composed_processes_and_core_give_identical_encoder_traces(ros_domain: i
 def test_in_process_recording_holds_what_a_dds_recorder_receives(ros_domain: int,
                                                                   tmp_path: Path) -> None:
     """The composed layout's recorder (handed each message by its publisher) stores the same
-    messages, byte for byte, on every per-step topic as the processes layout's recorder that
-    subscribes over DDS: nothing lost, nothing added."""
+    messages, byte for byte, on every loop topic (the decimated /clock and markers included)
+    as the processes layout's recorder that subscribes over DDS: nothing lost, nothing
+    added."""
     experiment = load_experiment("planar_p2p_computed_torque").with_overrides(duration_s=0.05)
     assert run_composed(experiment, tmp_path / "composed").ok
     assert run_processes(experiment, tmp_path / "processes").ok
     composed, processes = raw_messages(tmp_path / "composed"), raw_messages(tmp_path / "processes")
     assert len(composed["/pkm/encoder_state"]) == 101
+    assert len(composed["/pkm/markers"]) == 3  # t = 0, 33.5 ms and the last step (30 Hz)
     for topic in PER_STEP_TOPICS:
         assert composed[topic] == processes[topic], topic
-    assert len(composed["/diagnostics"]) == len(processes["/diagnostics"])  # wall times differ
+    assert composed["/diagnostics"] == processes["/diagnostics"]
 
 
 def test_command_delay_parameter_matches_the_core_loop(ros_domain: int, tmp_path: Path,

@@ -15,6 +15,7 @@ import yaml
 from numpy.testing import assert_array_equal
 from rclpy.context import Context
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rosbags.typesys import Stores, get_typestore
 from support import pkm
 from visualization_msgs.msg import MarkerArray
@@ -25,7 +26,7 @@ from pkm_ros.core.experiment import load_experiment
 from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.robots import load_robot
 from pkm_ros.core.trajectories import build_trajectory
-from pkm_ros.nodes.markers import FIRST_OBSTACLE, FRAMES, LINKS, MarkerArraySerializer
+from pkm_ros.nodes.markers import FIRST_OBSTACLE, FRAMES, LINKS, serialize_markers
 from pkm_ros.tools.render import view_from_markers
 
 MODULES = {"plant": "plant_node", "trajectory": "trajectory_node",
@@ -33,16 +34,27 @@ MODULES = {"plant": "plant_node", "trajectory": "trajectory_node",
 
 
 def test_the_markers_bytes_hold_the_view_exactly() -> None:
-    """H-4 with its workpiece: rosbags' CDR reader turns the serializer's bytes back into the
-    same links, frames and obstacle (exact floats), ids 0, 1, 2 in frame world, and the stamp
-    sits where the recorder reads it (byte 8)."""
+    """H-4 with its workpiece: rosbags' and rclpy's CDR readers (two independent ones) turn
+    the serializer's bytes back into the same links, frames and obstacle (exact floats), ids
+    0, 1, 2 in frame world; the stamp sits where the recorder reads it (byte 8); the bytes
+    are padded to 4 as DDS delivers them and are the same every time (rclpy's own serializer
+    leaves alignment gaps uninitialized: two runs recorded different bytes)."""
     experiment = load_experiment("h4_ellipse_impedance")
     robot = load_robot(experiment.robot)
     plant = build_plant(robot)
     plant.reset(build_trajectory(experiment.trajectory, robot).start_pose())
     view = plant.mechanism_view()
-    data = MarkerArraySerializer().serialize(1_234_567_891, view)
+    data = serialize_markers(1_234_567_891, view)
     assert stamp_ns(data, 8) == 1_234_567_891
+    assert len(data) % 4 == 0 and serialize_markers(1_234_567_891, view) == data
+    by_rclpy = deserialize_message(data, MarkerArray)
+    assert [(m.id, m.type, m.header.frame_id, len(m.points)) for m in by_rclpy.markers] == \
+        [(LINKS, 5, "world", 2 * len(view.segments_m)), (FRAMES, 7, "world", 2),
+         (FIRST_OBSTACLE, 2, "world", 0)]
+    assert by_rclpy.markers[FIRST_OBSTACLE].scale.x == 2 * view.spheres[0].radius_m
+    assert by_rclpy.markers[FIRST_OBSTACLE].pose.orientation.w == 1.0
+    last = by_rclpy.markers[LINKS].points[-1]
+    assert (last.x, last.y, last.z) == tuple(view.segments_m[-1, 1])
     msg = get_typestore(Stores.ROS2_JAZZY).deserialize_cdr(
         data, "visualization_msgs/msg/MarkerArray")
     assert [m.id for m in msg.markers] == [LINKS, FRAMES, FIRST_OBSTACLE]

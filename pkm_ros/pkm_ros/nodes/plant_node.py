@@ -48,7 +48,7 @@ from pkm_ros.nodes.common import (
     truth_channels,
     wait_for_acks,
 )
-from pkm_ros.nodes.markers import MARKERS_RATE_HZ, MarkerArraySerializer
+from pkm_ros.nodes.markers import MARKERS_RATE_HZ, serialize_markers
 from pkm_ros.nodes.parameters import at_least, declare, node_names, positive
 
 OUTCOME_TAG = "pkm-plant-outcome "
@@ -136,7 +136,6 @@ class PlantNode(Node):
                                                    len(joint_names))
         self._joint_states_pub = self.create_publisher(JointState, topics.JOINT_STATES,
                                                        qos.JOINT_STATES)
-        self._markers_cdr = MarkerArraySerializer()
         self._markers_pub = LoopPublisher(self, MarkerArray, topics.MARKERS, qos.LOOP,
                                           recording) if self.markers_every else None
         # measured force/torque sensor wrenches, published before the encoder state they go with
@@ -316,7 +315,7 @@ class PlantNode(Node):
                                               self.k >= self.n_steps):
             view = self.plant.mechanism_view()
             if view is not None:
-                self._markers_pub.publish(self._markers_cdr.serialize(t_ns, view))
+                self._markers_pub.publish(serialize_markers(t_ns, view))
 
     def finish(self, level: bytes, message: str) -> None:
         """Report the end of the run (with its summary) and complete ``done``. The summary

@@ -13,13 +13,13 @@ from pkm_interfaces_py import topics
 from pkm_ros.bags.reader import messages, open_reader
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.plant.view import MechanismView, Sphere
+from pkm_ros.nodes.markers import LINE_LIST, SPHERE, SPHERE_LIST
 
 NS = 1_000_000_000
-LINE_LIST, SPHERE_LIST, SPHERE = 5, 7, 2  # visualization_msgs/Marker types
 
 
 def view_from_markers(msg: Any) -> MechanismView:
-    """The `MechanismView` a MarkerArray holds (the inverse of `MarkerArraySerializer`):
+    """The `MechanismView` a MarkerArray holds (the inverse of `serialize_markers`):
     LINE_LIST point pairs are the links, SPHERE_LIST points the named frames (named by
     index: the message has no names), SPHEREs the obstacles."""
     segments: list[np.ndarray] = []

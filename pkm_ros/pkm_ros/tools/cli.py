@@ -12,6 +12,8 @@
     pkm render BAG [--at S] [--out FILE.png]
     pkm regress BAG --controller SCHEME|external|NODE [--experiment EXPERIMENT]
     pkm reproduce [--seed NNN...] [--quick] [--out DIR] [--readme README.md]
+    pkm params EXPERIMENT --out DIR [--bag DIR] [--rate HZ] [--duration S]
+        [--external-controller NODE]
 
 Errors in the input (unknown names and keys, malformed YAML, unstable gains, unreachable
 targets, a rate above MAX_RATE_HZ, a run too large for the memory, an output path that cannot

@@ -69,9 +69,11 @@ def test_the_markers_bytes_hold_the_view_exactly() -> None:
 
 def test_a_viewer_gets_the_mechanism_at_the_markers_rate(ros_domain: int,
                                                          tmp_path: Path) -> None:
-    """A 0.2 s planar run at 2 kHz with `markers_rate_hz` 100: a viewer subscribing as RViz
-    does with Transient Local durability receives a MarkerArray every 10 ms of sim time from
-    t = 0 to the last step, each with the plant's links and named frames."""
+    """A 0.2 s planar run at 2 kHz with `markers_rate_hz` 100 whose plant waits for one
+    markers reader (`min_markers_subscribers`): a viewer subscribing as RViz does with
+    Transient Local durability receives a MarkerArray every 10 ms of sim time from t = 0 to
+    the last step, each with the plant's links and named frames (without the wait, a loaded
+    machine ended the run before the viewer matched: it got none)."""
     experiment = load_experiment("planar_p2p_pid")
     robot = load_robot(experiment.robot)
     plant = build_plant(robot)
@@ -82,6 +84,7 @@ def test_a_viewer_gets_the_mechanism_at_the_markers_rate(ros_domain: int,
     plant_file = tmp_path / "params" / "plant.yaml"
     data = yaml.safe_load(plant_file.read_text())
     data["plant"]["ros__parameters"]["markers_rate_hz"] = 100.0
+    data["plant"]["ros__parameters"]["min_markers_subscribers"] = 1
     plant_file.write_text(yaml.safe_dump(data))
     context = Context()
     rclpy.init(context=context, domain_id=int(os.environ["ROS_DOMAIN_ID"]))

@@ -247,3 +247,48 @@ def test_a_plant_that_lost_a_participant_exits_without_waiting_for_readers(
         plant.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def test_a_participant_that_announces_liveliness_is_awaited(ros_domain: int) -> None:
+    """A declared participant with a publisher on its alive topic that the plant has not seen
+    alive (MANUAL_BY_TOPIC liveliness, never asserted) holds step 0; one without such a
+    publisher does not (it is watched through the command timeout only)."""
+    import time
+
+    from rclpy.duration import Duration
+    from rclpy.qos import LivelinessPolicy, QoSProfile
+    from std_msgs.msg import Empty
+
+    started = {}
+    for announces in (True, False):
+        plant_context, user_context = Context(), Context()
+        rclpy.init(context=plant_context, domain_id=ros_domain)
+        rclpy.init(context=user_context, domain_id=ros_domain)  # its own DDS participant
+        try:
+            user = Node("my_ctrl", context=user_context)
+            if announces:
+                user.create_publisher(Empty, topics.alive_topic("my_ctrl"), QoSProfile(
+                    depth=1, liveliness=LivelinessPolicy.MANUAL_BY_TOPIC,
+                    liveliness_lease_duration=Duration(seconds=1.5)))
+            plant = PlantNode(context=plant_context, parameter_overrides=[
+                Parameter("experiment", value=EXPERIMENT), Parameter("min_state_subscribers",
+                                                                     value=0),
+                Parameter("participants", value=["my_ctrl"])])
+            deadline = time.monotonic() + 10.0  # discovery, before the plant's first tick
+            while announces and not plant.count_publishers(topics.alive_topic("my_ctrl")):
+                assert time.monotonic() < deadline
+                time.sleep(0.01)
+            executors = [EventsExecutor(context=c) for c in (plant_context, user_context)]
+            executors[0].add_node(plant)
+            executors[1].add_node(user)
+            deadline = time.monotonic() + 3.0
+            while time.monotonic() < deadline and not plant.started:
+                for executor in executors:
+                    executor.spin_once(timeout_sec=0.02)
+            started[announces] = plant.started
+            plant.destroy_node()
+            user.destroy_node()
+        finally:
+            rclpy.try_shutdown(context=plant_context)
+            rclpy.try_shutdown(context=user_context)
+    assert started == {True: False, False: True}

@@ -94,6 +94,9 @@ class PlantNode(Node):
         markers_hz = declare(self, "markers_rate_hz", MARKERS_RATE_HZ, at_least(0.0))
         self.markers_every = 0 if markers_hz == 0.0 else max(
             1, round(1e9 / (markers_hz * self.period_ns)))
+        # viewers that must have matched the markers before step 0 (a late one still gets
+        # the history, TRANSIENT_LOCAL, but only while the plant lives)
+        self.min_markers_subscribers = declare(self, "min_markers_subscribers", 0, at_least(0))
         self.k = 0
         self.started = False
         self.done = Future()
@@ -163,7 +166,8 @@ class PlantNode(Node):
                                "node names whose death ends the run")
         # our nodes announce themselves once they see this plant alive (announce_and_watch):
         # the run starts when these have, so a plant dying at any step is seen by every one
-        # (a foreign participant need not announce itself: it is watched, not awaited)
+        # (a foreign participant need not announce itself; one that does is awaited too:
+        # `_participants_ready`)
         self._awaited = declare(self, "awaited_participants", [], node_names,
                                 "participants whose liveliness the run waits for")
         self._alive = announce_and_watch(self, tuple(participants), self.on_gone)
@@ -199,8 +203,9 @@ class PlantNode(Node):
                     self.min_diagnostics_subscribers and \
                     self._joint_states_pub.get_subscription_count() >= \
                     self.min_joint_states_subscribers and \
+                    self._markers_subscribers() >= self.min_markers_subscribers and \
                     (self._recording is None or self._recording.ready()) and \
-                    all(self._alive[name] for name in self._awaited):
+                    self._participants_ready():
                 self.started = True
                 self._wall_start = time.perf_counter()
                 self._cpu_start = time.process_time()
@@ -217,6 +222,20 @@ class PlantNode(Node):
                 not self._forward_sub.get_publisher_count():
             self._resends += 1
             self.state_pub.publish(self._state_data)
+
+    def _markers_subscribers(self) -> int:
+        pub = self._markers_pub
+        return 0 if pub is None else pub.publisher.get_subscription_count()
+
+    def _participants_ready(self) -> bool:
+        """Every awaited participant is alive, and so is every other one that announces its
+        liveliness (a publisher on its alive topic): a node this plant never saw alive could
+        die unseen, caught only by the command timeout."""
+        for name, alive in self._alive.items():
+            if not alive and (name in self._awaited or
+                              self.count_publishers(topics.alive_topic(name))):
+                return False
+        return True
 
     @property
     def rejected_commands(self) -> int:

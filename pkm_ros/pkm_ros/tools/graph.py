@@ -117,8 +117,10 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
     for name, values in (node_overrides or {}).items():
         params[name].update(values)
     # one process, one DDS participant: our nodes cannot die apart, and Fast DDS reports no
-    # liveliness between the endpoints of one participant (awaiting it hung the run)
+    # liveliness between the endpoints of one participant (awaiting it hung the run): the
+    # plant watches the external controllers only
     params["plant"]["awaited_participants"] = []
+    params["plant"]["participants"] = list(external_controllers)
 
     def overrides(name: str) -> list[Parameter]:
         return [Parameter(k, value=v) for k, v in params[name].items()]

@@ -69,3 +69,74 @@ def wait_for_sim_time(sim_time_s: float, timeout_s: float) -> None:
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def moved_plant(experiment_name: str, steps: int = 20, command: float = 0.5) -> Any:
+    """The plant of an experiment at its start pose, then ``steps`` periods of a constant
+    ``command`` on every actuator (passive joints away from their start values)."""
+    import numpy as np
+
+    from pkm_ros.core.experiment import load_experiment
+    from pkm_ros.core.plant.assembly import build_plant
+    from pkm_ros.core.robots import load_robot
+    from pkm_ros.core.trajectories import build_trajectory
+
+    experiment = load_experiment(experiment_name)
+    robot = load_robot(experiment.robot)
+    plant = build_plant(robot)
+    plant.reset(build_trajectory(experiment.trajectory, robot).start_pose())
+    for _ in range(steps):
+        plant.step(np.full(plant.n_actuators, command), experiment.period_s)
+    return plant
+
+
+GRAPH_MODULES = {"plant": "plant_node", "trajectory": "trajectory_node",
+                 "controller": "controller_node"}
+
+
+def run_graph_from_params(tmp_path: Path, experiment: str, duration_s: float,
+                          plant_parameters: dict[str, Any], msg_type: type, topic: str,
+                          qos: Any) -> list[Any]:
+    """Write an experiment's parameter files (`pkm params`), set ``plant_parameters`` in the
+    plant's, run plant, trajectory and controller as processes from the files while a viewer
+    node of this process subscribes to ``topic``; return what the viewer received (every node
+    must exit 0)."""
+    import os
+    import time
+
+    import rclpy
+    from rclpy.context import Context
+
+    assert pkm("params", experiment, "--out", "params", "--duration", str(duration_s),
+               cwd=tmp_path).returncode == 0
+    plant_file = tmp_path / "params" / "plant.yaml"
+    data = yaml.safe_load(plant_file.read_text())
+    data["plant"]["ros__parameters"].update(plant_parameters)
+    plant_file.write_text(yaml.safe_dump(data))
+    context = Context()
+    rclpy.init(context=context, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    received: list[Any] = []
+    processes: list[subprocess.Popen[bytes]] = []
+    try:
+        node = rclpy.create_node("viewer", context=context)
+        node.create_subscription(msg_type, topic, received.append, qos)
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        processes = [subprocess.Popen(
+            [sys.executable, "-m", f"pkm_ros.nodes.{module}", "--ros-args", "-r",
+             f"__node:={name}", "--params-file", str(tmp_path / "params" / f"{name}.yaml")],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            for name, module in GRAPH_MODULES.items()]
+        deadline = time.monotonic() + 120.0
+        while any(p.poll() is None for p in processes) and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        for _ in range(20):  # what is still in flight
+            executor.spin_once(timeout_sec=0.05)
+        assert [p.wait(timeout=10) for p in processes] == [0, 0, 0]
+        node.destroy_node()
+    finally:
+        for process in processes:
+            if process.poll() is None:
+                process.kill()
+        rclpy.try_shutdown(context=context)
+    return received

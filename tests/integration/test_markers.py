@@ -3,34 +3,20 @@ topics, and whose bytes an independent CDR reader turns back into the plant's vi
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
-import rclpy
-import yaml
 from numpy.testing import assert_array_equal
-from rclpy.context import Context
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosbags.typesys import Stores, get_typestore
-from support import pkm
+from support import moved_plant, run_graph_from_params
 from visualization_msgs.msg import MarkerArray
 
 from pkm_interfaces_py import topics
 from pkm_interfaces_py.cdr import stamp_ns
-from pkm_ros.core.experiment import load_experiment
-from pkm_ros.core.plant.assembly import build_plant
-from pkm_ros.core.robots import load_robot
-from pkm_ros.core.trajectories import build_trajectory
 from pkm_ros.nodes.markers import FIRST_OBSTACLE, FRAMES, LINKS, serialize_markers
 from pkm_ros.tools.render import view_from_markers
-
-MODULES = {"plant": "plant_node", "trajectory": "trajectory_node",
-           "controller": "controller_node"}
 
 
 def test_the_markers_bytes_hold_the_view_exactly() -> None:
@@ -39,11 +25,7 @@ def test_the_markers_bytes_hold_the_view_exactly() -> None:
     0, 1, 2 in frame world; the stamp sits where the recorder reads it (byte 8); the bytes
     are padded to 4 as DDS delivers them and are the same every time (rclpy's own serializer
     leaves alignment gaps uninitialized: two runs recorded different bytes)."""
-    experiment = load_experiment("h4_ellipse_impedance")
-    robot = load_robot(experiment.robot)
-    plant = build_plant(robot)
-    plant.reset(build_trajectory(experiment.trajectory, robot).start_pose())
-    view = plant.mechanism_view()
+    view = moved_plant("h4_ellipse_impedance", steps=0).mechanism_view()
     data = serialize_markers(1_234_567_891, view)
     assert stamp_ns(data, 8) == 1_234_567_891
     assert len(data) % 4 == 0 and serialize_markers(1_234_567_891, view) == data
@@ -74,46 +56,11 @@ def test_a_viewer_gets_the_mechanism_at_the_markers_rate(ros_domain: int,
     Transient Local durability receives a MarkerArray every 10 ms of sim time from t = 0 to
     the last step, each with the plant's links and named frames (without the wait, a loaded
     machine ended the run before the viewer matched: it got none)."""
-    experiment = load_experiment("planar_p2p_pid")
-    robot = load_robot(experiment.robot)
-    plant = build_plant(robot)
-    plant.reset(build_trajectory(experiment.trajectory, robot).start_pose())
-    n_links = len(plant.mechanism_view().segments_m)
-    assert pkm("params", "planar_p2p_pid", "--out", "params", "--duration", "0.2",
-               cwd=tmp_path).returncode == 0
-    plant_file = tmp_path / "params" / "plant.yaml"
-    data = yaml.safe_load(plant_file.read_text())
-    data["plant"]["ros__parameters"]["markers_rate_hz"] = 100.0
-    data["plant"]["ros__parameters"]["min_markers_subscribers"] = 1
-    plant_file.write_text(yaml.safe_dump(data))
-    context = Context()
-    rclpy.init(context=context, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
-    received: list[MarkerArray] = []
-    processes: list[subprocess.Popen[bytes]] = []
-    try:
-        node = rclpy.create_node("markers_viewer", context=context)
-        node.create_subscription(MarkerArray, topics.MARKERS, received.append, QoSProfile(
-            depth=100, reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL))
-        executor = rclpy.executors.SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        processes = [subprocess.Popen(
-            [sys.executable, "-m", f"pkm_ros.nodes.{module}", "--ros-args", "-r",
-             f"__node:={name}", "--params-file", str(tmp_path / "params" / f"{name}.yaml")],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            for name, module in MODULES.items()]
-        deadline = time.monotonic() + 120.0
-        while any(p.poll() is None for p in processes) and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
-        for _ in range(20):  # what is still in flight
-            executor.spin_once(timeout_sec=0.05)
-        assert [p.wait(timeout=10) for p in processes] == [0, 0, 0]
-        node.destroy_node()
-    finally:
-        for process in processes:
-            if process.poll() is None:
-                process.kill()
-        rclpy.try_shutdown(context=context)
+    n_links = len(moved_plant("planar_p2p_pid", steps=0).mechanism_view().segments_m)
+    received = run_graph_from_params(
+        tmp_path, "planar_p2p_pid", 0.2, {"markers_rate_hz": 100.0, "min_markers_subscribers": 1},
+        MarkerArray, topics.MARKERS, QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                                                durability=DurabilityPolicy.TRANSIENT_LOCAL))
     stamps = [m.markers[0].header.stamp.sec * 10**9 + m.markers[0].header.stamp.nanosec
               for m in received]
     assert stamps == list(range(0, 200_000_001, 10_000_000)), stamps

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import struct
+from collections.abc import Iterator
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -15,9 +17,9 @@ from pkm_ros.nodes.common import OK, ros_context
 from pkm_ros.nodes.recorder_node import RECORDING_ERRORS, RecorderNode
 
 
-def _close_after(bag: Path, steps: int, command_stamps: int) -> list[str]:
-    """The errors of a recorder closed after a run of ``steps`` that ended OK, with commands
-    recorded for ``command_stamps`` of them."""
+@contextlib.contextmanager
+def _recorder(bag: Path) -> Iterator[RecorderNode]:
+    """A planar_p2p_pid recorder writing ``bag``, destroyed on exit."""
     experiment = load_experiment("planar_p2p_pid")
     assert experiment.source is not None
     with ros_context() as context:
@@ -25,17 +27,29 @@ def _close_after(bag: Path, steps: int, command_stamps: int) -> list[str]:
             Parameter("experiment", value=str(experiment.source)),
             Parameter("bag_path", value=str(bag))])
         try:
-            controller = SimpleNamespace(record=None)  # a loop publisher of this process
-            recorder.attach(recorder.command_topic, controller)
-            for k in range(command_stamps):
-                # the recorder reads only the stamp after the CDR encapsulation
-                controller.record(b"\x00\x01\x00\x00" + struct.pack("<iI", 0, k) + b"u")
-            recorder.run_end_values = {"steps": str(steps)}
-            recorder.run_ended.set_result(OK)
-            recorder.close()
-            return recorder.errors
+            yield recorder
         finally:
             recorder.destroy_node()
+
+
+def _end_ok(recorder: RecorderNode, steps: int) -> list[str]:
+    """Close ``recorder`` after a run of ``steps`` that ended OK; its errors."""
+    recorder.run_end_values = {"steps": str(steps)}
+    recorder.run_ended.set_result(OK)
+    recorder.close()
+    return recorder.errors
+
+
+def _close_after(bag: Path, steps: int, command_stamps: int) -> list[str]:
+    """The errors of a recorder closed after a run of ``steps`` that ended OK, with commands
+    recorded for ``command_stamps`` of them."""
+    with _recorder(bag) as recorder:
+        controller = SimpleNamespace(record=None)  # a loop publisher of this process
+        recorder.attach(recorder.command_topic, controller)
+        for k in range(command_stamps):
+            # the recorder reads only the stamp after the CDR encapsulation
+            controller.record(b"\x00\x01\x00\x00" + struct.pack("<iI", 0, k) + b"u")
+        return _end_ok(recorder, steps)
 
 
 def test_a_run_with_fewer_recorded_commands_than_steps_fails_the_recording(
@@ -62,27 +76,17 @@ def _record_forward(bag: Path, sequence: list[tuple[str, int]], steps: int) -> l
     """Hand a recorder encoder states and stampless (Float64MultiArray) commands in the
     order ``sequence`` gives (("state", k) or ("forward", i)), end a run of ``steps`` OK
     and return its errors."""
-    experiment = load_experiment("planar_p2p_pid")
-    assert experiment.source is not None
-    with ros_context() as context:
-        recorder = RecorderNode(context=context, parameter_overrides=[
-            Parameter("experiment", value=str(experiment.source)),
-            Parameter("bag_path", value=str(bag))])
-        try:
-            plant, controller = SimpleNamespace(record=None), SimpleNamespace(record=None)
-            recorder.attach(topics.ENCODER_STATE, plant)
-            recorder.attach(recorder.forward_topic, controller)
-            for kind, k in sequence:
-                if kind == "state":
-                    plant.record(_stamped(k, experiment.period_ns))
-                else:
-                    controller.record(b"\x00\x01\x00\x00" + struct.pack("<id", k, 0.5))
-            recorder.run_end_values = {"steps": str(steps)}
-            recorder.run_ended.set_result(OK)
-            recorder.close()
-            return recorder.errors
-        finally:
-            recorder.destroy_node()
+    period_ns = load_experiment("planar_p2p_pid").period_ns
+    with _recorder(bag) as recorder:
+        plant, controller = SimpleNamespace(record=None), SimpleNamespace(record=None)
+        recorder.attach(topics.ENCODER_STATE, plant)
+        recorder.attach(recorder.forward_topic, controller)
+        for kind, k in sequence:
+            if kind == "state":
+                plant.record(_stamped(k, period_ns))
+            else:
+                controller.record(b"\x00\x01\x00\x00" + struct.pack("<id", k, 0.5))
+        return _end_ok(recorder, steps)
 
 
 def _forward_times(bag: Path) -> list[int]:

@@ -164,9 +164,9 @@ def _nominal(experiment: Experiment, parameter: str) -> Any:
             node = node[key]
         except (KeyError, IndexError, TypeError):
             return None
-    # PyYAML (YAML 1.1) reads exponents without a sign, e.g. 1.0e5, as strings
-    with contextlib.suppress(TypeError, ValueError):
-        return float(node) if isinstance(node, str) else node
+    if isinstance(node, str):  # PyYAML (YAML 1.1) reads 1.0e5, an unsigned exponent, as text
+        with contextlib.suppress(ValueError):
+            return float(node)
     return node
 
 

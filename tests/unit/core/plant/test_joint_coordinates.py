@@ -7,31 +7,17 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from numpy.testing import assert_allclose
-
-from pkm_ros.core.experiment import load_experiment
-from pkm_ros.core.plant.assembly import build_plant
-from pkm_ros.core.robots import load_robot
-from pkm_ros.core.trajectories import build_trajectory
+from support import moved_plant
 
 EXPERIMENTS = ["planar_p2p_pid", "stewart_sine_cascade", "veloce_p2p_pd",
                "arrow_pyramid_pidff_pass", "h4_sphere_circle_id"]
-
-
-def _moved_plant(name: str):
-    experiment = load_experiment(name)
-    robot = load_robot(experiment.robot)
-    plant = build_plant(robot)
-    plant.reset(build_trajectory(experiment.trajectory, robot).start_pose())
-    for _ in range(20):
-        plant.step(np.full(plant.n_actuators, 0.5), experiment.period_s)
-    return plant
 
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_one_name_and_value_per_velocity_coordinate(name: str) -> None:
     """As many names, positions and velocities as the chain has velocity coordinates; the
     names are unique and start with the model's joint names."""
-    plant = _moved_plant(name)
+    plant = moved_plant(name)
     model = plant.chain.model
     names = plant.joint_coordinate_names
     position, velocity = plant.joint_coordinates()
@@ -44,7 +30,7 @@ def test_one_name_and_value_per_velocity_coordinate(name: str) -> None:
 def test_one_dof_coordinates_are_the_joint_values(name: str) -> None:
     """For revolute and prismatic joints the position is the joint's own q and the velocity
     its v, read back through the model's own indices."""
-    plant = _moved_plant(name)
+    plant = moved_plant(name)
     model, q, v = plant.chain.model, plant.chain.q, plant.chain.v
     position, velocity = plant.joint_coordinates()
     for joint in model.joints[1:]:
@@ -56,7 +42,7 @@ def test_one_dof_coordinates_are_the_joint_values(name: str) -> None:
 def test_the_free_flyer_position_integrates_back_to_its_configuration() -> None:
     """Stewart's platform (a free flyer): integrating the published coordinates from the
     neutral configuration gives the chain's configuration back (SE(3) log and exp agree)."""
-    plant = _moved_plant("stewart_sine_cascade")
+    plant = moved_plant("stewart_sine_cascade")
     model = plant.chain.model
     position, _ = plant.joint_coordinates()
     assert_allclose(pin.integrate(model, pin.neutral(model), position), plant.chain.q,

@@ -7,25 +7,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from numpy.testing import assert_allclose
+from support import moved_plant
 
-from pkm_ros.core.experiment import load_experiment
-from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.plant.view import FLOATING_JOINTS
-from pkm_ros.core.robots import load_robot
-from pkm_ros.core.trajectories import build_trajectory
 
 EXPERIMENTS = ["planar_p2p_pid", "stewart_sine_cascade", "veloce_p2p_pd",
                "arrow_pyramid_pidff_pass", "h4_ellipse_impedance"]
-
-
-def _moved_plant(name: str):
-    experiment = load_experiment(name)
-    robot = load_robot(experiment.robot)
-    plant = build_plant(robot)
-    plant.reset(build_trajectory(experiment.trajectory, robot).start_pose())
-    for _ in range(20):
-        plant.step(np.full(plant.n_actuators, 0.5), experiment.period_s)
-    return plant
 
 
 def _kinematics(plant) -> pin.Data:
@@ -40,7 +27,7 @@ def _kinematics(plant) -> pin.Data:
 def test_every_closure_is_drawn_closed_and_no_segment_is_a_point(name: str) -> None:
     """Each loop closure contributes two halves ending at points that coincide within the
     plant's loop-closure gap, and every segment is longer than a nanometre."""
-    plant = _moved_plant(name)
+    plant = moved_plant(name)
     view = plant.mechanism_view()
     assert view is not None
     lengths = np.linalg.norm(view.segments_m[:, 1] - view.segments_m[:, 0], axis=1)
@@ -58,7 +45,7 @@ def test_the_frames_and_links_are_pinocchios_placements(name: str) -> None:
     """Named frames sit at Pinocchio's frame placements; every joint that is not floating has
     the segment from its parent joint (when the two are apart), and no floating joint has one
     (a free flyer or 3-D translation is no physical link)."""
-    plant = _moved_plant(name)
+    plant = moved_plant(name)
     view = plant.mechanism_view()
     model, data = plant.chain.model, _kinematics(plant)
     frames = {f.name: data.oMf[i].translation for i, f in enumerate(model.frames)
@@ -77,19 +64,19 @@ def test_the_frames_and_links_are_pinocchios_placements(name: str) -> None:
 def test_the_workpiece_sphere_is_placed_by_its_body_frame() -> None:
     """H-4's workpiece (a sphere on the table) is drawn at the table frame's placement of its
     configured centre, with its configured radius; robots without obstacles have none."""
-    plant = _moved_plant("h4_ellipse_impedance")
+    plant = moved_plant("h4_ellipse_impedance")
     (sphere,) = plant.mechanism_view().spheres
     data = _kinematics(plant)
     table = plant.chain.model.getFrameId("table")
     assert_allclose(sphere.centre_m, data.oMf[table].act(np.array([0.0, 0.0, -0.027554])),
                     rtol=0, atol=1e-15)
     assert sphere.radius_m == 0.150 and sphere.name == "contact0"
-    assert _moved_plant("veloce_p2p_pd").mechanism_view().spheres == ()
+    assert moved_plant("veloce_p2p_pd").mechanism_view().spheres == ()
 
 
 def test_a_view_leaves_the_integrators_state_alone() -> None:
     """Computing a view changes neither the chain's state nor the next step's result."""
-    a, b = _moved_plant("veloce_p2p_pd"), _moved_plant("veloce_p2p_pd")
+    a, b = moved_plant("veloce_p2p_pd"), moved_plant("veloce_p2p_pd")
     a.mechanism_view()
     for plant in (a, b):
         plant.step(np.full(plant.n_actuators, 0.5), 1e-4)

@@ -71,6 +71,9 @@ RECORDING_ERRORS = "pkm/recording_errors"
 UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
 # [s] how long the declared publishers must have matched before the run may start
 GATE_SETTLE_S = 0.2
+# [s] how long after the gate's match the plant's start waits for DDS to tell the names of
+# the command publishers (a publisher whose node name never comes is recorded nameless)
+COMMAND_NAMES_WAIT_S = 3.0
 # [s] how often the recorder looks for new publishers: before the run starts, then during it
 # (a graph query per topic costs about 0.1 ms: every 10 ms it took 10 % of a 10 kHz run)
 DISCOVERY_PERIOD_S = (0.01, 0.5)
@@ -193,11 +196,16 @@ class RecorderNode(Node):
             self.destroy_timer(self._discovery_timer)
             self._discovery_timer = self.create_timer(DISCOVERY_PERIOD_S[1], self.on_discovery)
 
-    def _note_command_nodes(self) -> None:
+    def _note_command_nodes(self) -> bool:
+        """Note the names of the command publishers present; whether DDS knew them all."""
+        all_named = True
         for topic in (self.command_topic, self.forward_topic):
             for info in self.get_publishers_info_by_topic(topic):
-                if info.node_name != UNKNOWN_NODE:  # DDS knows the endpoint before its name
+                if info.node_name == UNKNOWN_NODE:  # DDS knows the endpoint before its name
+                    all_named = False
+                else:
                     self._command_nodes.add(info.node_name)
+        return all_named
 
     def _subscribe(self, topic: str, offered: list[Any]) -> None:
         # the DDS subscription also receives this process's publishers: stop their hand-over
@@ -271,7 +279,12 @@ class RecorderNode(Node):
         now = time.monotonic()
         if self._matched_since is None:
             self._matched_since = now
-        return now - self._matched_since >= GATE_SETTLE_S
+        waited = now - self._matched_since
+        # the bag names who drove the run (pkm/command_publishers), and DDS tells a node's name
+        # after its endpoints: mostly within 0.1 s, on a loaded machine once after more than
+        # the gate's settling and the whole of a short run
+        return waited >= GATE_SETTLE_S and (self._note_command_nodes() or
+                                            waited >= COMMAND_NAMES_WAIT_S)
 
     def attach(self, topic: str, publisher: LoopPublisher) -> None:
         """Record what a loop publisher of this process publishes (see

@@ -23,7 +23,7 @@ from pkm_interfaces_py import topics
 from pkm_interfaces_py.channels import CONTRACT_VERSION
 from pkm_ros.bags.reader import BagError, custom_data, messages, open_reader
 from pkm_ros.core.errors import ConfigError
-from pkm_ros.core.experiment import Experiment, load_experiment, shipped_name
+from pkm_ros.core.experiment import Experiment, SwitchSpec, load_experiment, shipped_name
 
 EXPERIMENT_PATH = "pkm/experiment"
 EXPERIMENT_YAML = "pkm/experiment_yaml"
@@ -33,6 +33,11 @@ NS = 1_000_000_000
 
 
 # -- the experiment inside a bag --------------------------------------------------------------
+def _switches(switches: tuple[SwitchSpec, ...]) -> dict[str, Any]:
+    """A controller mapping's ``switches`` entry, none without switches."""
+    return {"switches": [switch.to_mapping() for switch in switches]} if switches else {}
+
+
 def embedded_experiment_yaml(experiment: Experiment) -> str:
     """The experiment as run, as a self-contained YAML document (gains inlined)."""
     robot = experiment.robot
@@ -42,9 +47,10 @@ def embedded_experiment_yaml(experiment: Experiment) -> str:
         "name": experiment.name,
         "robot": robot,
         **({"controllers": [{"name": s.name, "scheme": s.scheme, "gains": dict(s.gains),
-                             "actuators": list(s.actuators or ())}
+                             "actuators": list(s.actuators or ()), **_switches(s.switches)}
                             for s in experiment.controllers]} if experiment.controllers else
-           {"controller": {"scheme": experiment.scheme, "gains": dict(experiment.gains)}}),
+           {"controller": {"scheme": experiment.scheme, "gains": dict(experiment.gains),
+                           **_switches(experiment.switches)}}),
         "trajectory": dict(experiment.trajectory),
         "rate_hz": float(experiment.rate_hz),
         "duration_s": float(experiment.duration_s),

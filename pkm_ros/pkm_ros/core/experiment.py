@@ -36,7 +36,9 @@ TIMING_MODES = ("lockstep",)
 EXPERIMENT_KEYS = ("name", "description", "extends", "robot", "controller", "controllers",
                    "trajectory", "rate_hz", "duration_s", "command_delay_steps", "timing",
                    "metrics", "paper")
-CONTROLLER_KEYS = ("scheme", "gains", "name", "actuators")
+CONTROLLER_KEYS = ("scheme", "gains", "name", "actuators", "switches")
+SWITCH_KEYS = ("at_s", "scheme", "gains", "bumpless", "bumpless_tau_s")
+DEFAULT_BUMPLESS_TAU_S = 0.01  # [s] assumed: 100 steps at 10 kHz, 20 at 2 kHz
 GAINS_FILE_KEYS = ("scheme", "robot", "description", "gains")
 # every setting a metric set of pkm_ros.core.metric_sets reads from ``metrics:``
 METRICS_KEYS = ("kind", "settling_band_m", "endpoint_window_s", "start_s", "end_s", "skip_s",
@@ -84,20 +86,47 @@ def check_delay_steps(value: Any) -> int:
 
 
 @dataclass(frozen=True)
+class SwitchSpec:
+    """A controller's hand-over to another scheme at a sim time
+    (`pkm_ros.core.controllers.switching`).
+
+    Attributes:
+        at_s: Switch time [s]: the switch falls on the step nearest it.
+        scheme: The incoming control scheme.
+        gains: Its gains mapping (from config/controllers or inline).
+        bumpless: Carry the outgoing command over as an offset decaying with bumpless_tau_s.
+        bumpless_tau_s: The offset's time constant [s].
+    """
+
+    at_s: float
+    scheme: str
+    gains: dict[str, Any]
+    bumpless: bool = False
+    bumpless_tau_s: float = DEFAULT_BUMPLESS_TAU_S
+
+    def to_mapping(self) -> dict[str, Any]:
+        """The ``switches:`` entry, gains inlined (what a bag embeds)."""
+        return {"at_s": float(self.at_s), "scheme": self.scheme, "gains": dict(self.gains),
+                "bumpless": self.bumpless, "bumpless_tau_s": float(self.bumpless_tau_s)}
+
+
+@dataclass(frozen=True)
 class ControllerSpec:
     """One controller of an experiment and the actuators it owns.
 
     Attributes:
         name: Its node name (``controller`` when an experiment has one).
-        scheme: Control scheme (module in pkm_ros.core.controllers).
+        scheme: Control scheme (module in pkm_ros.core.controllers) from t = 0.
         gains: Gains mapping (from config/controllers or inline).
         actuators: The actuator names it commands; None: every actuator.
+        switches: Its hand-overs to other schemes, in time order.
     """
 
     name: str
     scheme: str
     gains: dict[str, Any]
     actuators: tuple[str, ...] | None = None
+    switches: tuple[SwitchSpec, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -119,6 +148,7 @@ class Experiment:
         source: File it was read from.
         controllers: Every controller (the first is ``scheme``/``gains``); empty: one
             controller named ``controller`` owning every actuator.
+        switches: The single controller's switches (``controllers`` carry their own).
     """
 
     name: str
@@ -134,10 +164,12 @@ class Experiment:
     paper: dict[str, Any] = field(default_factory=dict)
     source: Path | None = None
     controllers: tuple[ControllerSpec, ...] = ()
+    switches: tuple[SwitchSpec, ...] = ()
 
     def controller_specs(self) -> tuple[ControllerSpec, ...]:
         """The experiment's controllers (one owning every actuator unless it lists them)."""
-        return self.controllers or (ControllerSpec("controller", self.scheme, self.gains),)
+        return self.controllers or (ControllerSpec("controller", self.scheme, self.gains,
+                                                   switches=self.switches),)
 
     @property
     def period_ns(self) -> int:
@@ -263,7 +295,9 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
         robot = data.get("robot")
         if not isinstance(robot, str) or not robot:
             raise ConfigError(f"{where}.robot: missing")
-        specs = _controller_specs(data, where)
+        rate = _required(data, "rate_hz", where, check_rate_hz)
+        duration = _required(data, "duration_s", where, check_duration_s)
+        specs = _controller_specs(data, where, duration)
         timing = data.get("timing", "lockstep")
         if timing not in TIMING_MODES:
             raise ConfigError(f"{where}.timing: expected one of {TIMING_MODES}, got {timing!r}")
@@ -277,8 +311,6 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
         if not isinstance(metrics, dict):
             raise ConfigError(f"{where}.metrics: expected a mapping")
         check_keys(metrics, METRICS_KEYS, f"{where}.metrics")
-        rate = _required(data, "rate_hz", where, check_rate_hz)
-        duration = _required(data, "duration_s", where, check_duration_s)
     return Experiment(
         name=str(data.get("name", where)),
         robot=robot,
@@ -293,6 +325,7 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
         paper=dict(data.get("paper") or {}),
         source=path,
         controllers=specs if data.get("controllers") is not None else (),
+        switches=specs[0].switches if data.get("controllers") is None else (),
     )
 
 
@@ -319,11 +352,9 @@ def _required(data: dict[str, Any], key: str, where: str, check: Any) -> Any:
     return named(f"{where}.{key}", check, value)
 
 
-def _controller_spec(data: Any, where: str, name: str, listed: bool) -> ControllerSpec:
-    """One ``{scheme, gains[, name, actuators]}`` entry, its gains file resolved."""
-    if not isinstance(data, dict):
-        raise ConfigError(f"{where}: expected a mapping with scheme and gains")
-    check_keys(data, CONTROLLER_KEYS, where)
+def _scheme_and_gains(data: dict[str, Any], where: str) -> tuple[str, dict[str, Any]]:
+    """An entry's ``scheme`` and ``gains`` (a config/controllers name or a mapping), its gains
+    file resolved and every gains key checked against the scheme."""
     scheme = data.get("scheme")
     if not isinstance(scheme, str) or not scheme:
         raise ConfigError(f"{where}.scheme: missing")
@@ -345,6 +376,47 @@ def _controller_spec(data: Any, where: str, name: str, listed: bool) -> Controll
         check_gain_keys(scheme, gains, f"{where}.gains")
     else:
         raise ConfigError(f"{where}.gains: expected a controller config name or a mapping")
+    return scheme, dict(gains)
+
+
+def _switches(data: Any, where: str, duration_s: float) -> tuple[SwitchSpec, ...]:
+    """A controller's ``switches:`` list: each a scheme, its gains and a time in (0,
+    duration_s) later than the one before, optionally bumpless."""
+    if data is None:
+        return ()
+    if not isinstance(data, list) or not data:
+        raise ConfigError(f"{where}: expected a non-empty list of {{at_s, scheme, gains}}")
+    switches: list[SwitchSpec] = []
+    for i, entry in enumerate(data):
+        here = f"{where}[{i}]"
+        if not isinstance(entry, dict):
+            raise ConfigError(f"{here}: expected a mapping with at_s, scheme and gains")
+        check_keys(entry, SWITCH_KEYS, here)
+        scheme, gains = _scheme_and_gains(entry, here)
+        at_s = _required(entry, "at_s", here, lambda v: float(checked_number(v, above=0.0)))
+        if at_s >= duration_s:
+            raise ConfigError(f"{here}.at_s: {at_s:g} s is not before the end of the run "
+                              f"(duration_s {duration_s:g} s)")
+        if switches and at_s <= switches[-1].at_s:
+            raise ConfigError(f"{here}.at_s: {at_s:g} s is not after the previous switch "
+                              f"({switches[-1].at_s:g} s)")
+        bumpless = entry.get("bumpless", False)
+        if not isinstance(bumpless, bool):
+            raise ConfigError(f"{here}.bumpless: expected true or false, got {bumpless!r}")
+        tau = named(f"{here}.bumpless_tau_s", lambda v: float(checked_number(v, above=0.0)),
+                    entry.get("bumpless_tau_s", DEFAULT_BUMPLESS_TAU_S))
+        switches.append(SwitchSpec(at_s, scheme, gains, bumpless, tau))
+    return tuple(switches)
+
+
+def _controller_spec(data: Any, where: str, name: str, listed: bool,
+                     duration_s: float) -> ControllerSpec:
+    """One ``{scheme, gains[, name, actuators, switches]}`` entry, its gains files resolved."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where}: expected a mapping with scheme and gains")
+    check_keys(data, CONTROLLER_KEYS, where)
+    scheme, gains = _scheme_and_gains(data, where)
+    switches = _switches(data.get("switches"), f"{where}.switches", duration_s)
     actuators = data.get("actuators")
     if listed:
         name = data.get("name", name)
@@ -356,11 +428,12 @@ def _controller_spec(data: Any, where: str, name: str, listed: bool) -> Controll
     elif actuators is not None:
         raise ConfigError(f"{where}.actuators: a single controller owns every actuator; "
                           "list several under controllers: to split them")
-    return ControllerSpec(name, scheme, dict(gains),
-                          tuple(actuators) if actuators is not None else None)
+    return ControllerSpec(name, scheme, gains,
+                          tuple(actuators) if actuators is not None else None, switches)
 
 
-def _controller_specs(data: dict[str, Any], where: str) -> tuple[ControllerSpec, ...]:
+def _controller_specs(data: dict[str, Any], where: str,
+                      duration_s: float) -> tuple[ControllerSpec, ...]:
     """``controller:`` (one, every actuator) or ``controllers:`` (a list of disjoint ones;
     which actuators exist is checked against the robot when the run is built)."""
     one, several = data.get("controller") is not None, data.get("controllers") is not None
@@ -370,12 +443,12 @@ def _controller_specs(data: dict[str, Any], where: str) -> tuple[ControllerSpec,
         raise ConfigError(f"{where}: give controller: or controllers:, not both")
     if one:
         return (_controller_spec(data["controller"], f"{where}.controller", "controller",
-                                 False),)
+                                 False, duration_s),)
     listed = data["controllers"]
     if not isinstance(listed, list) or not listed:
         raise ConfigError(f"{where}.controllers: expected a non-empty list")
-    specs = tuple(_controller_spec(entry, f"{where}.controllers[{i}]", f"controller{i}", True)
-                  for i, entry in enumerate(listed))
+    specs = tuple(_controller_spec(entry, f"{where}.controllers[{i}]", f"controller{i}", True,
+                                   duration_s) for i, entry in enumerate(listed))
     names = [spec.name for spec in specs]
     for spec in specs:
         if names.count(spec.name) > 1:

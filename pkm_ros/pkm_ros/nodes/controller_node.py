@@ -3,9 +3,10 @@
 For the encoder state stamped t_k it waits until the joint reference for t_k has arrived,
 calls ``update(t_k, measurement, reference)`` and publishes the command stamped t_k, naming
 the actuators it owns. Gains are ROS parameters, validated by the scheme's config loader on
-every change. An experiment with several controllers (``controllers:``) runs one node per
-entry; ``controller_name`` picks the entry (by default the node's name; an experiment with a
-single controller needs none).
+every change; they are those of the scheme in force from t = 0 (an experiment's ``switches``
+to other schemes take theirs from the experiment). An experiment with several controllers
+(``controllers:``) runs one node per entry; ``controller_name`` picks the entry (by default
+the node's name; an experiment with a single controller needs none).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from rclpy.parameter import Parameter
 from rclpy.task import Future
 
 from pkm_interfaces_py import cdr, convert, qos, topics
-from pkm_ros.core.controllers import check_subset, load_scheme
+from pkm_ros.core.controllers import check_subset, load_scheme, with_switches
 from pkm_ros.core.controllers.slot import ControllerSlot
 from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import ControllerSpec, Experiment
@@ -80,8 +81,10 @@ class ControllerNode(Node):
             declare(self, key, value)
         config = self.scheme.config_from_mapping(self._gain_parameters(), scheme, self.robot)
         self.controller = self.scheme(self.robot, config, experiment.period_s)
+        # the experiment's switches to other schemes (their gains from its YAML, not parameters)
+        self.law = with_switches(self.controller, spec, self.robot, experiment.period_s)
         names = self.robot.actuator_names
-        self.slot = ControllerSlot(spec.name, self.controller,
+        self.slot = ControllerSlot(spec.name, self.law,
                                    np.array([robot.actuator_names.index(n) for n in names]),
                                    names, robot.n_actuators)
         self.add_on_set_parameters_callback(self.on_set_parameters)
@@ -99,7 +102,7 @@ class ControllerNode(Node):
                                          topics.command_topic(robot.command_kind), qos.LOOP,
                                          recording)
         self.diagnostics = Diagnostics(self, recording)
-        state_names = self.controller.internal_state_names()
+        state_names = self.law.internal_state_names()
         self._state_cdr = cdr.JointStateCdr(state_names, len(state_names)) if state_names else None
         self.state_pub = LoopPublisher(self, convert.JointState, topics.CONTROLLER_STATE,
                                        qos.LOOP, recording) if state_names else None
@@ -107,12 +110,12 @@ class ControllerNode(Node):
         self.create_subscription(convert.JointTrajectory, topics.REFERENCE_JOINT,
                                  self.on_reference, qos.LOOP)
         self._task_references: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None
-        if self.scheme.uses_task_reference:
+        if self.law.uses_task_reference:
             self._task_references = {}
             self.create_subscription(convert.JointTrajectory, topics.REFERENCE_TASK,
                                      self.on_task_reference, qos.LOOP)
         self._wrenches: dict[int, tuple[np.ndarray, set[int]]] | None = None
-        if self.scheme.uses_wrench:
+        if self.law.uses_wrench:
             sensors = force_sensor_frames(robot)
             if not sensors:
                 raise ConfigError(f"{scheme}: needs a force/torque sensor and robot "
@@ -238,7 +241,7 @@ class ControllerNode(Node):
         self._answered_ns = t_ns
         if self.state_pub is not None and self._state_cdr is not None:
             self.state_pub.publish(self._state_cdr.serialize(
-                t_ns, position=self.controller.internal_state()))
+                t_ns, position=self.law.internal_state()))
 
 
 

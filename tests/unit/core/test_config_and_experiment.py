@@ -121,7 +121,7 @@ def test_every_shipped_experiment_builds_its_run(name: str) -> None:
     experiment = load_experiment(name)
     run = build_run(experiment)
     assert experiment.name == name
-    assert run.controller.scheme == experiment.scheme
+    assert run.controller.scheme.split("+")[0] == experiment.scheme  # "pd+affpd": switched
 
 
 def test_a_robot_yaml_extends_another_and_overrides_what_it_sets() -> None:

@@ -12,6 +12,7 @@ import yaml
 
 from pkm_ros.core.config import UnknownKeyError, check_keys, closest_key, config_dir
 from pkm_ros.core.controllers import build_controller, load_scheme
+from pkm_ros.core.controllers.switching import SwitchingController
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.experiment import load_experiment
 from pkm_ros.core.plant.assembly import build_plant
@@ -145,7 +146,11 @@ def test_every_shipped_file_loads_and_gain_parameters_round_trip() -> None:
         experiment = load_experiment(path).with_overrides(duration_s=0.002)
         run = build_run(experiment)
         for slot, spec in zip(run.slots, experiment.controller_specs(), strict=True):
-            scheme = load_scheme(spec.scheme)
-            parameters = scheme.config_to_mapping(slot.controller.config)
-            assert set(parameters) <= set(scheme.gain_keys), (path.name, spec.scheme)
-            scheme.config_from_mapping(parameters, spec.scheme, slot.controller.robot)
+            laws = [stage.controller for stage in slot.controller.stages] \
+                if isinstance(slot.controller, SwitchingController) else [slot.controller]
+            names = [spec.scheme, *(switch.scheme for switch in spec.switches)]
+            for law, name in zip(laws, names, strict=True):
+                scheme = load_scheme(name)
+                parameters = scheme.config_to_mapping(law.config)
+                assert set(parameters) <= set(scheme.gain_keys), (path.name, name)
+                scheme.config_from_mapping(parameters, name, law.robot)

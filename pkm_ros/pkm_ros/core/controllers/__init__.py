@@ -13,6 +13,7 @@ import numpy as np
 
 from pkm_ros.core.controllers.base import Controller
 from pkm_ros.core.controllers.slot import ControllerSlot
+from pkm_ros.core.controllers.switching import Stage, SwitchingController
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.robots.base import Robot
 from pkm_ros.core.robots.subset import RobotSubset
@@ -56,10 +57,26 @@ def build_controller(scheme: str, robot: Robot | RobotSubset, gains: dict[str, A
 
 
 def check_subset(spec: ControllerSpec) -> None:
-    """Refuse a subset of the actuators for a scheme whose law needs the whole robot."""
-    if spec.actuators is not None and not load_scheme(spec.scheme).drives_subsets:
-        raise ConfigError(f"controller {spec.name}: scheme {spec.scheme} drives every "
-                          "actuator of the robot, not a subset")
+    """Refuse a subset of the actuators for a scheme (the first or one switched to) whose law
+    needs the whole robot."""
+    if spec.actuators is None:
+        return
+    for scheme in (spec.scheme, *(switch.scheme for switch in spec.switches)):
+        if not load_scheme(scheme).drives_subsets:
+            raise ConfigError(f"controller {spec.name}: scheme {scheme} drives every "
+                              "actuator of the robot, not a subset")
+
+
+def with_switches(first: Controller, spec: ControllerSpec, robot: Robot | RobotSubset,
+                  period_s: float) -> Controller | SwitchingController:
+    """``first`` alone, or with the schemes ``spec`` switches to after it (its ``switches``)
+    in a `SwitchingController`."""
+    if not spec.switches:
+        return first
+    stages = [Stage(first)] + [
+        Stage(build_controller(switch.scheme, robot, switch.gains, period_s), switch.at_s,
+              switch.bumpless, switch.bumpless_tau_s) for switch in spec.switches]
+    return SwitchingController(stages)
 
 
 def build_slots(specs: tuple[ControllerSpec, ...], robot: Robot,
@@ -76,7 +93,8 @@ def build_slots(specs: tuple[ControllerSpec, ...], robot: Robot,
         view: Robot | RobotSubset = robot if spec.actuators is None else \
             RobotSubset(robot, spec.actuators)
         check_subset(spec)
-        controller = build_controller(spec.scheme, view, spec.gains, period_s)
+        controller = with_switches(build_controller(spec.scheme, view, spec.gains, period_s),
+                                   spec, view, period_s)
         indices = np.array([robot.actuator_names.index(n) for n in names], dtype=int)
         slots.append(ControllerSlot(spec.name, controller, indices, tuple(names),
                                     robot.n_actuators))

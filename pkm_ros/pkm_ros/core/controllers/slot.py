@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from pkm_ros.core.controllers.base import Controller
+from pkm_ros.core.controllers.switching import SwitchingController
 from pkm_ros.core.types import Measurement, Reference
 
 
@@ -25,7 +26,8 @@ class ControllerSlot:
         whole: It owns every actuator, in the robot's order (inputs pass through unchanged).
     """
 
-    def __init__(self, name: str, controller: Controller, indices: np.ndarray,
+    def __init__(self, name: str, controller: Controller | SwitchingController,
+                 indices: np.ndarray,
                  actuator_names: tuple[str, ...], n_actuators: int) -> None:
         self.name = name
         self.controller = controller

@@ -137,15 +137,16 @@ class SwitchingController:
         outgoing, incoming = self.stages[self._active], self.stages[nxt]
         self._active = nxt
         u_in = incoming.controller.update(t, measurement, reference)
-        if incoming.bumpless:
-            u_out = outgoing.controller.update(t, measurement, reference)
-            np.subtract(u_out, u_in, out=self._offset)
-            self._decay = math.exp(-self.period_s / incoming.bumpless_tau_s)
-        else:
+        if not incoming.bumpless:
             self._offset[:] = 0.0
             self._decay = 1.0
-        np.add(u_in, self._offset, out=self._u)
+            self._u[:] = u_in
+            return self._u
+        u_out = outgoing.controller.update(t, measurement, reference)
+        np.subtract(u_out, u_in, out=self._offset)
+        self._decay = math.exp(-self.period_s / incoming.bumpless_tau_s)
         self._offset *= self._decay
+        self._u[:] = u_out  # exactly: u_in + (u_out - u_in) may differ in the last bit
         return self._u
 
     def internal_state_names(self) -> tuple[str, ...]:

@@ -242,6 +242,13 @@ def trajectory_chunk(names: Sequence[str], t0_ns: int, period_ns: int, positions
     return bytes(layout.buffer)
 
 
+def header(t_ns: int, frame_id: str) -> bytes:
+    """std_msgs/msg/Header: a stamp and a frame id (a controller's switch events), padded."""
+    layout = _Layout()
+    _header(layout, frame_id, t_ns)
+    return padded(bytes(layout.buffer))
+
+
 def diagnostic(node_name: str, level: bytes, message: str,
                values: dict[str, str] | None = None, t_ns: int = 0) -> bytes:
     """diagnostic_msgs/msg/DiagnosticArray with one status (level: DiagnosticStatus.OK, ...)."""

@@ -59,6 +59,7 @@ JOINT_STATE = "sensor_msgs/msg/JointState"
 WRENCH_STAMPED = "geometry_msgs/msg/WrenchStamped"
 TRAJECTORY = "trajectory_msgs/msg/JointTrajectory"
 FLOAT64_ARRAY = "std_msgs/msg/Float64MultiArray"
+HEADER = "std_msgs/msg/Header"
 
 
 def _truth_effort(topic: str, attribute: str, names: str, content: str,
@@ -138,10 +139,13 @@ def plant_effort_channels() -> tuple[Channel, ...]:
 
 
 def recorded_topics(command_kind: str, present: tuple[str, ...] = (),
-                    force_sensors: tuple[str, ...] = ()) -> dict[str, str]:
+                    force_sensors: tuple[str, ...] = (),
+                    switching_controllers: tuple[str, ...] = ()) -> dict[str, str]:
     """topic -> type of every channel a run of a robot with ``command_kind`` commands records:
-    the fixed ones, the optional ones in ``present`` and the measured wrench of each sensor
-    named in ``force_sensors`` (`topics.force_sensor_topic`, WrenchStamped)."""
+    the fixed ones, the optional ones in ``present``, the measured wrench of each sensor
+    named in ``force_sensors`` (`topics.force_sensor_topic`, WrenchStamped) and the switch
+    events of each controller named in ``switching_controllers``
+    (`topics.switch_events_topic`, Header)."""
     command = topics.command_topic(command_kind)
     forward = topics.forward_command_topic(command_kind)
     recorded = {c.topic: c.msgtype for c in CHANNELS
@@ -149,4 +153,5 @@ def recorded_topics(command_kind: str, present: tuple[str, ...] = (),
                     c.topic in (command, forward, topics.CONTROLLER_STATE))
                 and (not c.optional or c.topic in present or c.topic == topics.CONTROLLER_STATE)}
     recorded.update((topics.force_sensor_topic(name), WRENCH_STAMPED) for name in force_sensors)
+    recorded.update((topics.switch_events_topic(name), HEADER) for name in switching_controllers)
     return recorded

@@ -71,6 +71,13 @@ def forward_command_topic(command_kind: str) -> str:
     return f"/pkm/{command_kind}_controller/commands"
 
 
+def switch_events_topic(controller_name: str) -> str:
+    """Where a controller that switches schemes (an experiment's ``switches:``) says each
+    switch as it happens: std_msgs/Header, stamp the switch step's, frame_id the index of the
+    stage now in force. Recorded, and replayed as requests by ``pkm regress``."""
+    return f"/pkm/{controller_name}/switches"
+
+
 def is_run_end(name: str, message: str, level: int | bytes) -> bool:
     """Whether a /diagnostics status is the plant's end of the run: its "done" (OK) or the
     error that stopped it (ERROR); the plant's OK "started" and its warnings are not.

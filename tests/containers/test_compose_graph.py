@@ -200,9 +200,10 @@ def example_controller() -> Iterator[subprocess.Popen[bytes]]:
 
 
 NODES = ("plant", "trajectory", "controller", "recorder")
-# planar at its full length (seed 001, 2 kHz); VELOCE (10 kHz) for its first 500 steps
+# planar at its full length (seed 001, 2 kHz); VELOCE (10 kHz) for its first 2500 steps, in
+# which its controller switches from PD to AFFPD (at 0.2 s)
 CASES = [("planar_p2p_computed_torque", None, "computed_torque"),
-         ("veloce_p2p_affpd", 0.05, "affpd")]
+         ("veloce_p2p_pd_to_affpd", 0.25, "pd")]
 
 
 @pytest.mark.parametrize(("name", "duration_s", "scheme"), CASES, ids=[c[0] for c in CASES])

@@ -12,6 +12,7 @@ embedded text, so a bag stays usable after the config files change or move.
 from __future__ import annotations
 
 import os
+import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +21,7 @@ from typing import Any
 import yaml
 
 from pkm_interfaces_py import topics
+from pkm_interfaces_py.cdr import stamp_ns
 from pkm_interfaces_py.channels import CONTRACT_VERSION
 from pkm_ros.bags.reader import BagError, custom_data, messages, open_reader
 from pkm_ros.core.errors import ConfigError
@@ -188,6 +190,16 @@ def iter_raw(bag: Path, names: set[str]) -> Iterator[tuple[str, int, bytes]]:
             yield connection.topic, t_ns, raw
     finally:
         reader.close()
+
+
+def recorded_switches(bag: Path, controller_name: str) -> list[tuple[int, int]]:
+    """(stamp [ns], stage) of each switch controller ``controller_name`` said it made
+    (`topics.switch_events_topic`: a std_msgs/Header whose frame_id is the stage index)."""
+    switches = []
+    for _, _, raw in iter_raw(bag, {topics.switch_events_topic(controller_name)}):
+        (length,) = struct.unpack_from("<I", raw, 12)  # frame_id after the 8-byte stamp
+        switches.append((stamp_ns(raw), int(bytes(raw[16:16 + length - 1]).decode())))
+    return switches
 
 
 # -- pkm report ------------------------------------------------------------------------------

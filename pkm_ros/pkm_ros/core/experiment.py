@@ -91,14 +91,15 @@ class SwitchSpec:
     (`pkm_ros.core.controllers.switching`).
 
     Attributes:
-        at_s: Switch time [s]: the switch falls on the step nearest it.
+        at_s: Switch time [s]: the switch falls on the step nearest it; None: only on
+            request (the controller node's switch topic).
         scheme: The incoming control scheme.
         gains: Its gains mapping (from config/controllers or inline).
         bumpless: Carry the outgoing command over as an offset decaying with bumpless_tau_s.
         bumpless_tau_s: The offset's time constant [s].
     """
 
-    at_s: float
+    at_s: float | None
     scheme: str
     gains: dict[str, Any]
     bumpless: bool = False
@@ -106,8 +107,9 @@ class SwitchSpec:
 
     def to_mapping(self) -> dict[str, Any]:
         """The ``switches:`` entry, gains inlined (what a bag embeds)."""
-        return {"at_s": float(self.at_s), "scheme": self.scheme, "gains": dict(self.gains),
-                "bumpless": self.bumpless, "bumpless_tau_s": float(self.bumpless_tau_s)}
+        return {"at_s": None if self.at_s is None else float(self.at_s), "scheme": self.scheme,
+                "gains": dict(self.gains), "bumpless": self.bumpless,
+                "bumpless_tau_s": float(self.bumpless_tau_s)}
 
 
 @dataclass(frozen=True)
@@ -381,7 +383,8 @@ def _scheme_and_gains(data: dict[str, Any], where: str) -> tuple[str, dict[str, 
 
 def _switches(data: Any, where: str, duration_s: float) -> tuple[SwitchSpec, ...]:
     """A controller's ``switches:`` list: each a scheme, its gains and a time in (0,
-    duration_s) later than the one before, optionally bumpless."""
+    duration_s) later than the one before (or none: a stage switched to only on request),
+    optionally bumpless."""
     if data is None:
         return ()
     if not isinstance(data, list) or not data:
@@ -393,13 +396,15 @@ def _switches(data: Any, where: str, duration_s: float) -> tuple[SwitchSpec, ...
             raise ConfigError(f"{here}: expected a mapping with at_s, scheme and gains")
         check_keys(entry, SWITCH_KEYS, here)
         scheme, gains = _scheme_and_gains(entry, here)
-        at_s = _required(entry, "at_s", here, lambda v: float(checked_number(v, above=0.0)))
-        if at_s >= duration_s:
+        at_s = None if entry.get("at_s") is None else \
+            _required(entry, "at_s", here, lambda v: float(checked_number(v, above=0.0)))
+        timed = [switch.at_s for switch in switches if switch.at_s is not None]
+        if at_s is not None and at_s >= duration_s:
             raise ConfigError(f"{here}.at_s: {at_s:g} s is not before the end of the run "
                               f"(duration_s {duration_s:g} s)")
-        if switches and at_s <= switches[-1].at_s:
+        if at_s is not None and timed and at_s <= timed[-1]:
             raise ConfigError(f"{here}.at_s: {at_s:g} s is not after the previous switch "
-                              f"({switches[-1].at_s:g} s)")
+                              f"({timed[-1]:g} s)")
         bumpless = entry.get("bumpless", False)
         if not isinstance(bumpless, bool):
             raise ConfigError(f"{here}.bumpless: expected true or false, got {bumpless!r}")

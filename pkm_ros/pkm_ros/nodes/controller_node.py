@@ -20,10 +20,12 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.task import Future
+from std_msgs.msg import Header
 
 from pkm_interfaces_py import cdr, convert, qos, topics
 from pkm_ros.core.controllers import check_subset, load_scheme, with_switches
 from pkm_ros.core.controllers.slot import ControllerSlot
+from pkm_ros.core.controllers.switching import SwitchingController, SwitchRefusedError
 from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import ControllerSpec, Experiment
 from pkm_ros.core.plant.assembly import force_sensor_frames
@@ -87,6 +89,13 @@ class ControllerNode(Node):
         self.slot = ControllerSlot(spec.name, self.law,
                                    np.array([robot.actuator_names.index(n) for n in names]),
                                    names, robot.n_actuators)
+        self._switch_events: LoopPublisher | None = None
+        if isinstance(self.law, SwitchingController):
+            self._stage = 0
+            self._switch_events = LoopPublisher(self, Header,
+                                                topics.switch_events_topic(spec.name), qos.LOOP,
+                                                recording)
+            self._request_switch(declare(self, "switch", ""))
         self.add_on_set_parameters_callback(self.on_set_parameters)
 
         self.period_ns = experiment.period_ns
@@ -144,9 +153,39 @@ class ControllerNode(Node):
         return {k: list(v) if isinstance(v, (list, tuple, array.array)) else v
                 for k, v in values.items()}
 
-    def on_set_parameters(self, changes: list[Parameter]) -> SetParametersResult:
-        """Validate new gains with the scheme's loader; apply them only if valid."""
+    def _request_switch(self, request: Any) -> None:
+        """Schedule the switch a ``switch`` parameter asks for: ``STAGE@T_S`` (a stage of the
+        experiment's switches by index or scheme, and a sim time [s]); "" asks for none.
+
+        Raises:
+            ConfigError: Malformed, or refused (`SwitchingController.request`).
+        """
+        assert isinstance(self.law, SwitchingController)
+        if not isinstance(request, str):
+            raise ConfigError(f"{self.get_name()}: parameter 'switch' expects STAGE@T_S, got "
+                              f"{request!r}")
+        if not request:
+            return
+        stage, at, t_s = request.partition("@")
         try:
+            when = float(t_s)
+        except ValueError:
+            when = None
+        if not at or when is None:
+            raise ConfigError(f"{self.get_name()}: parameter 'switch' expects STAGE@T_S (e.g. "
+                              f"affpd@0.2), got {request!r}")
+        try:
+            self.law.request(self.law.stage_index(stage.strip()), when)
+        except SwitchRefusedError as error:
+            raise ConfigError(f"{self.get_name()}: parameter 'switch': {error}") from None
+
+    def on_set_parameters(self, changes: list[Parameter]) -> SetParametersResult:
+        """Validate new gains with the scheme's loader and apply them only if valid; schedule
+        a requested switch (``switch``), or say why it cannot be."""
+        try:
+            for change in changes:
+                if change.name == "switch" and self._switch_events is not None:
+                    self._request_switch(change.value)
             config = self.scheme.config_from_mapping(self._gain_parameters(changes),
                                                      self.scheme.scheme, self.robot)
             self.controller.set_config(config)
@@ -239,6 +278,9 @@ class ControllerNode(Node):
         self._command_data = self._command_cdr.serialize(t_ns, effort=u)
         self.command_pub.publish(self._command_data)
         self._answered_ns = t_ns
+        if self._switch_events is not None and self.law.active != self._stage:
+            self._stage = self.law.active
+            self._switch_events.publish(cdr.header(t_ns, str(self._stage)))
         if self.state_pub is not None and self._state_cdr is not None:
             self.state_pub.publish(self._state_cdr.serialize(
                 t_ns, position=self.law.internal_state()))

@@ -132,8 +132,9 @@ class RecorderNode(Node):
             () if pose_holds(robot.task_names) else (topics.TRUTH_TASK,))
         self._types: dict[str, str] = {}
         sensors = tuple(name for name, _ in force_sensor_frames(robot))
-        for topic, msgtype in channels.recorded_topics(robot.command_kind, present,
-                                                       sensors).items():
+        switching = tuple(spec.name for spec in experiment.controller_specs() if spec.switches)
+        for topic, msgtype in channels.recorded_topics(robot.command_kind, present, sensors,
+                                                       switching).items():
             if topic == topics.MARKERS and not with_markers:
                 continue
             profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP

@@ -163,7 +163,8 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
 def run_processes(experiment: Experiment, bag: Path | None = None, storage: str = "mcap",
                   compression: str = "none", timeout_s: float = 600.0,
                   on_started: Callable[[dict[str, subprocess.Popen[bytes]]], None] | None = None,
-                  external_controllers: tuple[str, ...] = ()) -> GraphResult:
+                  external_controllers: tuple[str, ...] = (),
+                  node_overrides: Mapping[str, Mapping[str, Any]] | None = None) -> GraphResult:
     """One OS process per node (``python -m pkm_ros.nodes.<node>``), as containers run them.
 
     A supervisor: every node is polled while the run lasts, and the first one that dies
@@ -176,9 +177,12 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
             (tests use it to kill one).
         external_controllers: Node names of the user's controllers that drive the run
             instead of the experiment's (they are not started here).
+        node_overrides: Node name -> parameters set on top of `node_parameters`'.
     """
     params = node_parameters(experiment, bag, storage, compression,
                              external_controllers=external_controllers)
+    for name, values in (node_overrides or {}).items():
+        params[name].update(values)
     processes: dict[str, subprocess.Popen[bytes]] = {}
     outputs: dict[str, Any] = {}
     files = contextlib.ExitStack()

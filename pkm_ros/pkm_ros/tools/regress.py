@@ -38,7 +38,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from pkm_interfaces_py import cdr, qos, topics
 from pkm_interfaces_py.channels import CONTRACT_VERSION
-from pkm_ros.bags.contents import NS, ROBOT, bag_experiment, iter_raw
+from pkm_ros.bags.contents import NS, ROBOT, bag_experiment, iter_raw, recorded_switches
 from pkm_ros.bags.reader import custom_data
 from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import Experiment, load_experiment
@@ -439,6 +439,7 @@ def _run(bag: Path, experiment: Experiment, robot: Any, timeout_s: float,
                                                     for k, v in parameters.items()])
                     nodes.append(controller)
                     executor.add_node(controller)
+                    _request_recorded_switches(bag, controller, name)
             elif node_name is not None:
                 _wait_for_node(node, executor, node_name, timeout_s)
             while not node.done.done():
@@ -450,6 +451,26 @@ def _run(bag: Path, experiment: Experiment, robot: Any, timeout_s: float,
             return RegressResult(node.comparison, node.states, node.unanswered, node.wall_s)
         finally:
             close_nodes(nodes)
+
+
+def _request_recorded_switches(bag: Path, controller: Any, name: str) -> None:
+    """Ask ``controller`` (ours, in this process) for every switch its namesake made in the
+    bag (its ``switch`` parameter, as a user asks for one), so that a run switched on request
+    regresses as recorded; a switch its experiment schedules is that switch again.
+
+    Raises:
+        RegressError: The controller refuses one (another experiment's stages).
+    """
+    from rclpy.parameter import Parameter
+
+    for t_ns, stage in recorded_switches(bag, name):
+        if not controller.has_parameter("switch"):
+            raise RegressError(f"{name}: the bag holds its switch to stage {stage} at t = "
+                               f"{t_ns / NS:.6f} s; its experiment here has no switches")
+        result = controller.set_parameters([Parameter("switch", value=f"{stage}@{t_ns / NS!r}")])
+        if not result[0].successful:
+            raise RegressError(f"{name}: the bag's switch to stage {stage} at t = "
+                               f"{t_ns / NS:.6f} s: {result[0].reason}")
 
 
 def _wait_for_node(node: Node, executor: Any, name: str, timeout_s: float) -> None:

@@ -52,7 +52,7 @@ def test_switches_are_read_with_their_defaults(tmp_path: Path) -> None:
     ([], r"switches: expected a non-empty list"),
     (["pd"], r"switches\[0\]: expected a mapping"),
     ([{"at": 0.005, "scheme": "pd", "gains": PD}], r"switches\[0\]\.at' \(did you mean 'at_s'"),
-    ([{"scheme": "pd", "gains": PD}], r"switches\[0\]\.at_s: missing"),
+    ([{"at_s": "soon", "scheme": "pd", "gains": PD}], r"switches\[0\]\.at_s: expected a"),
     ([{"at_s": 0.0, "scheme": "pd", "gains": PD}], r"switches\[0\]\.at_s: .*> 0"),
     ([{"at_s": 0.01, "scheme": "pd", "gains": PD}], r"not before the end of the run"),
     ([{"at_s": 0.004, "scheme": "pd", "gains": PD},
@@ -130,3 +130,16 @@ def test_the_core_loop_records_the_stage_in_force(tmp_path: Path) -> None:
     stage = record.controller_state[:, record.controller_state_names.index(STAGE_SIGNAL)]
     assert np.flatnonzero(stage[:-1] == 1)[0] == 50
     assert np.all(stage[:50] == 0)
+
+
+def test_a_switch_without_a_time_is_a_stage_for_requests(tmp_path: Path) -> None:
+    """No at_s: the stage is there for the node's switch requests, never scheduled by
+    itself; the embedded experiment keeps it so."""
+    experiment = load_experiment(write(tmp_path, [{"scheme": "pd", "gains": {"kp": 100.0}}]))
+    assert experiment.switches[0].at_s is None
+    slots = build_slots(experiment.controller_specs(), load_robot("veloce"),
+                        experiment.period_s)
+    assert slots[0].controller.schedule == ()
+    embedded = tmp_path / "embedded.yaml"
+    embedded.write_text(embedded_experiment_yaml(experiment))
+    assert load_experiment(embedded).switches == experiment.switches

@@ -137,6 +137,21 @@ def test_clock_matches_both_serializers():
         assert (msg.clock.sec, msg.clock.nanosec) == (sec, nanosec)
 
 
+@pytest.mark.parametrize("frame_id", ["", "1", "12", "123", "stage 1"])
+def test_header_matches_both_serializers(frame_id: str):
+    """A Header equals rosbags' bytes padded to 4 (as DDS delivers it) and decodes in rclpy to
+    its stamp and frame id."""
+    from std_msgs.msg import Header
+
+    for t_ns in STAMPS_NS:
+        data = cdr.header(t_ns, frame_id)
+        expected = _rosbags_bytes(_header(t_ns, frame_id), "std_msgs/msg/Header")
+        assert data == expected + bytes(-len(expected) % 4)
+        msg = serialization.deserialize_message(data, Header)
+        assert (msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec, msg.frame_id) == \
+            (t_ns, frame_id)
+
+
 def test_wrong_length_is_refused():
     """Writing a field of another length than the layout's raises instead of corrupting it."""
     writer = cdr.JointStateCdr(("a", "b"), 2)

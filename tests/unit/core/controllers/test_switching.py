@@ -11,7 +11,12 @@ from numpy.testing import assert_allclose
 
 from pkm_ros.core.config import load_yaml, resolve
 from pkm_ros.core.controllers import build_controller
-from pkm_ros.core.controllers.switching import STAGE_SIGNAL, Stage, SwitchingController
+from pkm_ros.core.controllers.switching import (
+    STAGE_SIGNAL,
+    Stage,
+    SwitchingController,
+    SwitchRefusedError,
+)
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.robots import load_robot
 from pkm_ros.core.types import Measurement, Reference
@@ -130,7 +135,7 @@ def test_the_internal_state_names_every_stage() -> None:
     ([], "at least one stage"),
     ([Stage(p_law(1.0)), Stage(p_law(2.0), 0.3 * TS)], "falls on step 0"),
     ([Stage(p_law(1.0)), Stage(p_law(2.0), 2 * TS), Stage(p_law(3.0), 2.2 * TS)],
-     "not after the previous switch's step 2"),
+     "not 2 or more after the previous switch.s step 2"),
     ([Stage(p_law(1.0)), Stage(p_law(2.0), float("nan"))], "at_s nan s is not a finite time"),
     ([Stage(p_law(1.0)), Stage(p_law(2.0), 2 * TS, True, 0.0)], "bumpless_tau_s must be > 0"),
     ([Stage(p_law(1.0)), Stage(build_controller("pd", ROBOT, {"kp": 1.0}, 2 * TS), 4 * TS)],
@@ -141,3 +146,69 @@ def test_a_schedule_that_cannot_run_is_refused(stages: list[Stage], match: str) 
     non-positive time constant, or a stage at another rate: a clear ConfigError."""
     with pytest.raises(ConfigError, match=match):
         SwitchingController(stages)
+
+
+def on_request() -> SwitchingController:
+    """Kp 100 in force; stage 1 (Kp 300) only on request; stage 2 (Kp 50) at 8 Ts."""
+    return SwitchingController([Stage(p_law(100.0)), Stage(p_law(300.0), None),
+                                Stage(p_law(50.0), 8 * TS)])
+
+
+def test_a_stage_without_a_time_runs_only_on_request() -> None:
+    """Unrequested, the on-request stage never comes; requested for 3 Ts it is in force from
+    step 3 to the timed switch at step 8, with that stage's commands."""
+    _, stages = run(on_request(), 10)
+    assert stages == [0] * 8 + [2, 2]
+    switching = on_request()
+    assert switching.request(1, 3 * TS) == 3
+    u, stages = run(switching, 10)
+    assert stages == [0, 0, 0, 1, 1, 1, 1, 1, 2, 2]
+    assert_allclose(u[3:8], 300.0 * errors(10)[3:8], rtol=1e-12)
+
+
+def test_a_repeated_request_is_the_same_switch() -> None:
+    """Asking again for a switch already scheduled (a replay repeating the run's) returns its
+    step and schedules nothing more; the timed switch itself may be asked for too."""
+    switching = on_request()
+    assert switching.request(1, 3 * TS) == 3
+    assert switching.request(1, 3.2 * TS) == 3
+    assert switching.request(2, 8 * TS) == 8
+    assert switching.schedule == ((3, 1), (8, 2))
+
+
+@pytest.mark.parametrize(("stage", "at_steps", "match"), [
+    (1, 1.0, "too late, the step before it has been computed"),
+    (1, 7.0, "within a step of the switch to stage 2"),
+    (0, 5.0, "already in force then"),
+    (2, 5.0, "is the next switch's"),
+    (3, 5.0, "the stages are 0-2"),
+    (1, float("inf"), "not a finite time"),
+])
+def test_a_request_that_cannot_be_honoured_is_refused(stage: int, at_steps: float,
+                                                      match: str) -> None:
+    """After steps 0 and 1: too late for step 1 (its shadow step 0 is past), next to another
+    switch, to the stage in force or to the next switch's, to no stage, at no finite time."""
+    switching = on_request()
+    run(switching, 2)
+    with pytest.raises(SwitchRefusedError, match=match):
+        switching.request(stage, at_steps * TS)
+    assert switching.schedule == ((8, 2),)
+
+
+def test_a_request_names_a_stage_by_index_or_unique_scheme() -> None:
+    """"1" is stage 1; "pd" is ambiguous here (three PD stages), "pid" is no stage."""
+    switching = on_request()
+    assert switching.stage_index("1") == 1
+    with pytest.raises(SwitchRefusedError, match="several stages have that scheme"):
+        switching.stage_index("pd")
+    with pytest.raises(SwitchRefusedError,
+                       match=r"no such stage; the stages are 0 \(pd\), 1 \(pd\)"):
+        switching.stage_index("pid")
+
+
+def test_reset_forgets_the_requests() -> None:
+    """After reset only the stages' own switch times remain."""
+    switching = on_request()
+    switching.request(1, 3 * TS)
+    switching.reset()
+    assert switching.schedule == ((8, 2),)

@@ -186,6 +186,8 @@ def iter_raw(bag: Path, names: set[str]) -> Iterator[tuple[str, int, bytes]]:
     reader = open_reader(bag)
     try:
         connections = [c for c in reader.connections if c.topic in names]
+        if not connections:
+            return  # (no connections asks rosbags for every message)
         for connection, t_ns, raw in messages(reader, connections):
             yield connection.topic, t_ns, raw
     finally:

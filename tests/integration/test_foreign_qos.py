@@ -8,6 +8,8 @@ import threading
 import time
 from pathlib import Path
 
+from support import wait_for_sim_time
+
 from pkm_ros.core.experiment import load_experiment
 from pkm_ros.tools.graph import run_processes
 
@@ -44,7 +46,7 @@ def test_a_volatile_publisher_on_a_recorded_topic_fails_the_recording(ros_domain
     graph = threading.Thread(target=lambda: result.append(
         run_processes(experiment, tmp_path / "bag", timeout_s=120.0)))
     graph.start()
-    time.sleep(3.0)
+    wait_for_sim_time(0.1, timeout_s=60.0)  # under way: the recorder has subscribed
     foreign = _foreign("/pkm/truth/pose", "reliable")
     try:
         graph.join(timeout=120.0)

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
+from support import wait_for_sim_time
 
 from pkm_ros.core.experiment import load_experiment
 from pkm_ros.tools.graph import run_processes
@@ -27,7 +28,7 @@ def test_a_killed_node_ends_the_graph_within_two_seconds(ros_domain: int, tmp_pa
         processes.update(started)
 
         def kill() -> None:
-            time.sleep(4.0)
+            wait_for_sim_time(0.5, timeout_s=60.0)  # mid-run, however long the start took
             killed_at.append(time.monotonic())
             started[victim].send_signal(signal.SIGKILL)
 

@@ -17,9 +17,7 @@ from typing import Any
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.task import Future
 from std_msgs.msg import Header
 
 from pkm_interfaces_py import cdr, convert, qos, topics
@@ -42,6 +40,7 @@ from pkm_ros.nodes.common import (
     finish_with_plant,
     spin_node,
 )
+from pkm_ros.nodes.lifecycle import ManagedNode
 from pkm_ros.nodes.parameters import at_least, declare, required
 
 
@@ -61,12 +60,24 @@ def controller_spec(experiment: Experiment, name: str) -> ControllerSpec:
                       f"{name!r} (its controllers: {', '.join(s.name for s in specs)})")
 
 
-class ControllerNode(Node):
-    """rclpy adapter around a core Controller."""
+class ControllerNode(ManagedNode):
+    """rclpy adapter around a core Controller; a managed node (`pkm_ros.nodes.lifecycle`)
+    that answers states only while active."""
 
     def __init__(self, scheme: str | None = None, recording: Recording | None = None,
                  name: str | None = None, **kwargs: Any) -> None:
+        self._scheme_name, self._recording = scheme, recording
         super().__init__(name or (f"{scheme}_controller" if scheme else "controller"), **kwargs)
+        # registered once: a configure again must not stack a second one
+        self.add_on_set_parameters_callback(self.on_set_parameters)
+
+    def watch(self) -> None:
+        """Announce liveliness; end when the plant is gone."""
+        end_when_plant_gone(self, self.done)
+
+    def configure(self) -> None:
+        """Read the experiment and the gains, build the law, create the loop's endpoints."""
+        scheme, recording = self._scheme_name, self._recording
         experiment = declare_experiment(self)
         spec = controller_spec(experiment, declare(self, "controller_name", self.get_name(),
                                                    required("a controller of the experiment")))
@@ -96,11 +107,9 @@ class ControllerNode(Node):
                                                 topics.switch_events_topic(spec.name), qos.LOOP,
                                                 recording)
             self._request_switch(declare(self, "switch", ""))
-        self.add_on_set_parameters_callback(self.on_set_parameters)
 
         self.period_ns = experiment.period_ns
         self.final_stamp_ns = experiment.n_steps * experiment.period_ns
-        self.done = Future()
         self._references: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._pending: tuple[int, np.ndarray, np.ndarray | None, np.ndarray | None] | None = None
         self._answered_ns = -1
@@ -136,7 +145,6 @@ class ControllerNode(Node):
                     lambda msg, i=i: self.on_wrench(i, msg), qos.LOOP)
             self._n_sensors = len(sensors)
         finish_with_plant(self, self.done)
-        end_when_plant_gone(self, self.done)
         # Readers of the commands that must hear the first one (the plant, a recorder in
         # another process): a VOLATILE reader gets only what is written after this writer
         # matched it, and the writer's side of a match can lag the reader's.
@@ -181,7 +189,10 @@ class ControllerNode(Node):
 
     def on_set_parameters(self, changes: list[Parameter]) -> SetParametersResult:
         """Validate new gains with the scheme's loader and apply them only if valid; schedule
-        a requested switch (``switch``), or say why it cannot be."""
+        a requested switch (``switch``), or say why it cannot be. Before configure, the new
+        values are what configure reads."""
+        if not hasattr(self, "slot"):
+            return SetParametersResult(successful=True)
         try:
             for change in changes:
                 if change.name == "switch" and self._switch_events is not None:
@@ -246,8 +257,12 @@ class ControllerNode(Node):
         seen.add(sensor)
         self._try_update()
 
+    def activate(self) -> None:
+        """Answer the state that came while inactive, if any."""
+        self._try_update()
+
     def _try_update(self) -> None:
-        if self._pending is None or self._pending[0] not in self._references:
+        if not self.active or self._pending is None or self._pending[0] not in self._references:
             return
         if self._answered_ns < 0 and not self._command_readers_matched():
             return

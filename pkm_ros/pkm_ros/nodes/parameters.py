@@ -34,7 +34,8 @@ MIN_CHUNK_SIZE_BYTES = 1024
 
 def declare(node: Node, name: str, default: T, check: Check | None = None,
             description: str = "") -> T:
-    """Declare ROS parameter ``name`` of ``node`` and return its value, checked.
+    """Declare ROS parameter ``name`` of ``node`` (unless it is already) and return its
+    value, checked.
 
     Args:
         node: The node.
@@ -50,7 +51,9 @@ def declare(node: Node, name: str, default: T, check: Check | None = None,
     """
     descriptor = ParameterDescriptor(description=description, dynamic_typing=True)
     try:
-        value = node.declare_parameter(name, default, descriptor).value
+        # a managed node configured again reads its parameters as they are then
+        value = node.get_parameter(name).value if node.has_parameter(name) else \
+            node.declare_parameter(name, default, descriptor).value
     except ParameterException as error:
         raise ConfigError(f"{node.get_name()}: parameter '{name}' {error}") from None
     try:

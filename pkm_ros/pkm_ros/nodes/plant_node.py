@@ -16,8 +16,6 @@ from typing import Any
 import numpy as np
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.node import Node
-from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -48,6 +46,7 @@ from pkm_ros.nodes.common import (
     truth_channels,
     wait_for_acks,
 )
+from pkm_ros.nodes.lifecycle import ManagedNode
 from pkm_ros.nodes.markers import MARKERS_RATE_HZ, serialize_markers
 from pkm_ros.nodes.parameters import at_least, declare, node_names, positive
 
@@ -56,11 +55,17 @@ OUTCOME_TAG = "pkm-plant-outcome "
 READERS_AT_EXIT_WAIT_S = 10.0
 
 
-class PlantNode(Node):
-    """rclpy adapter around a core Plant."""
+class PlantNode(ManagedNode):
+    """rclpy adapter around a core Plant; a managed node (`pkm_ros.nodes.lifecycle`) whose
+    activation starts the loop (once its participants are ready)."""
 
     def __init__(self, recording: Recording | None = None, **kwargs: Any) -> None:
+        self._recording = recording
         super().__init__("plant", **kwargs)
+
+    def configure(self) -> None:
+        """Read the parameters, build the plant, create the loop's publishers."""
+        recording = self._recording
         experiment = declare_experiment(self)
         self.min_state_subscribers = declare(self, "min_state_subscribers", 1, at_least(0))
         # Readers of /diagnostics that must see "done" to finish (controller, trajectory,
@@ -99,7 +104,6 @@ class PlantNode(Node):
         self.min_markers_subscribers = declare(self, "min_markers_subscribers", 0, at_least(0))
         self.k = 0
         self.started = False
-        self.done = Future()
         self._last_progress = time.monotonic()
         self._resends = 0
         self._wall_start = time.perf_counter()
@@ -148,8 +152,6 @@ class PlantNode(Node):
                            recording), cdr.WrenchStampedCdr(frame))
             for i, (name, frame) in enumerate(force_sensor_frames(self.robot))]
         self.diagnostics = Diagnostics(self, recording)
-        self._recording = recording
-        self.lost_participant: str | None = None
         self.create_subscription(
             JointState, topics.command_topic(self.plant.command_kind), self.on_command,
             qos.COMMAND_READER, event_callbacks=SubscriptionEventCallbacks(
@@ -161,6 +163,13 @@ class PlantNode(Node):
             event_callbacks=SubscriptionEventCallbacks(
                 incompatible_qos=self.on_incompatible_command_publisher))
         self._watchdog = self.create_timer(0.01, self.on_watchdog)
+        unknown = sorted(set(self._awaited) - set(self._alive))
+        if unknown:
+            raise ConfigError(f"plant: parameter 'awaited_participants': {', '.join(unknown)} "
+                              "not in 'participants'")
+
+    def watch(self) -> None:
+        """Watch the participants (read here, at construction: see ManagedNode.watch)."""
         # the other nodes of the graph, by name: one whose process is gone ends the run
         participants = declare(self, "participants", [], node_names,
                                "node names whose death ends the run")
@@ -170,11 +179,8 @@ class PlantNode(Node):
         # `_participants_ready`)
         self._awaited = declare(self, "awaited_participants", [], node_names,
                                 "participants whose liveliness the run waits for")
+        self.lost_participant: str | None = None
         self._alive = announce_and_watch(self, tuple(participants), self.on_gone)
-        unknown = sorted(set(self._awaited) - set(participants))
-        if unknown:
-            raise ConfigError(f"plant: parameter 'awaited_participants': {', '.join(unknown)} "
-                              "not in 'participants'")
 
     def on_incompatible_command_publisher(self, info: Any) -> None:
         """A command publisher this plant cannot hear (e.g. BEST_EFFORT): refuse it at once
@@ -185,15 +191,21 @@ class PlantNode(Node):
                                "commands RELIABLE (rclpy's default)")
 
     def on_gone(self, name: str, why: str) -> None:
-        """A participant's process is gone: end the run with an error naming it."""
+        """A participant's process is gone: end the run with an error naming it (before
+        configure, there is no run to report: the node is done)."""
         if not self.done.done():
             self.lost_participant = name
+            if not self.configured:
+                self.get_logger().error(f"{name} {why} before the plant was configured")
+                self.done.set_result(ERROR)
+                return
             self.finish(ERROR, f"t = {self.k * self.period_s:.6f} s: {name} {why}")
 
     # -- lockstep -------------------------------------------------------------------------------
     def on_watchdog(self) -> None:
-        """Start once the state has its subscribers; re-publish a state left unanswered."""
-        if self.done.done():
+        """Start once active and the state has its subscribers; re-publish a state left
+        unanswered (an inactive plant is paused: it neither steps nor times out)."""
+        if self.done.done() or not self.active:
             return
         now = time.monotonic()
         if not self.started:
@@ -223,6 +235,10 @@ class PlantNode(Node):
             self._resends += 1
             self.state_pub.publish(self._state_data)
 
+    def activate(self) -> None:
+        """The run starts, or goes on, from now: no timeout counts the inactive time."""
+        self._last_progress = time.monotonic()
+
     def _markers_subscribers(self) -> int:
         pub = self._markers_pub
         return 0 if pub is None else pub.publisher.get_subscription_count()
@@ -251,8 +267,8 @@ class PlantNode(Node):
     def on_command(self, msg: JointState) -> None:
         """Take one controller's command for the current step by actuator name; once every
         actuator has one, apply it and advance one period."""
-        if not self.started or self.done.done():
-            return
+        if not self.started or self.done.done() or not self.active:
+            return  # (inactive: re-sent once active again, after resend_after_s)
         names = tuple(msg.name)
         conflict = self.assembler.claim(names)
         if conflict:
@@ -267,8 +283,8 @@ class PlantNode(Node):
         the state just published. Nothing tells an extra message from the next step's answer,
         so a controller sends exactly one per state; states are never re-published while
         such a publisher is matched (the answer to a re-sent state would be one extra)."""
-        if not self.started or self.done.done():
-            return
+        if not self.started or self.done.done() or not self.active:
+            return  # (inactive: re-sent once active again, after resend_after_s)
         names = self.robot.actuator_names
         conflict = self.assembler.claim(names)
         if conflict:

@@ -36,7 +36,6 @@ from collections.abc import Callable
 from typing import Any
 
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy
 from rclpy.task import Future
 
@@ -60,6 +59,7 @@ from pkm_ros.nodes.common import (
     spin_node,
     truth_channels,
 )
+from pkm_ros.nodes.lifecycle import ManagedNode
 from pkm_ros.nodes.markers import MARKERS_RATE_HZ
 from pkm_ros.nodes.parameters import at_least, declare
 from pkm_ros.nodes.parameters import chunk_size as check_chunk_size
@@ -90,7 +90,7 @@ def message_class(msgtype: str) -> type:
         raise ConfigError(f"message type {msgtype} is not installed") from None
 
 
-class RecorderNode(Node):
+class RecorderNode(ManagedNode):
     """Streams raw loop messages into a rosbag2 bag; nothing is kept in memory.
 
     Args:
@@ -99,10 +99,22 @@ class RecorderNode(Node):
             instead of subscribing to the loop topics over DDS. A topic that also has a publisher
             outside the process (a user's controller) is recorded over DDS instead.
         **kwargs: Passed to rclpy's Node (context, parameter_overrides, ...).
+
+    A managed node (`pkm_ros.nodes.lifecycle`): configure opens the bag, cleanup closes it,
+    and the run cannot start (`ready`) before the recorder is active.
     """
 
     def __init__(self, in_process: bool = False, **kwargs: Any) -> None:
+        self.in_process = in_process
+        self.closed = True  # no bag until configure opens one
         super().__init__("recorder", **kwargs)
+
+    def watch(self) -> None:
+        """Announce liveliness; the bag ends when the plant is gone."""
+        announce_and_watch(self, ("plant",), self.on_gone, announce_once_watched_alive=True)
+
+    def configure(self) -> None:
+        """Check every parameter, then open the bag and create the subscriptions' timers."""
         # every parameter is checked here, before open_bag creates anything on disk
         experiment = declare_experiment(self)
         self.path = declare(self, "bag_path", "", check_new_directory)
@@ -121,7 +133,6 @@ class RecorderNode(Node):
         self.writer = open_bag(self.path, storage, compression,
                                experiment_custom_data(experiment, robot.name), int(chunk_size))
         self.closed = False
-        self.in_process = in_process
         self.errors: list[str] = []
         self._writers: dict[str, Callable[[bytes], None]] = {}
         self._topic_ids: dict[str, int] = {}
@@ -155,8 +166,6 @@ class RecorderNode(Node):
             if wait_for_peers else ()
         self.run_ended = Future()
         finish_with_plant(self, self.run_ended)
-        announce_and_watch(self, ("plant",), self.on_gone, announce_once_watched_alive=True)
-        self.done = Future()
         now = time.monotonic()
         self._seen = 0
         self._last_change = now
@@ -253,7 +262,12 @@ class RecorderNode(Node):
                        "(and the bag holds) every later one a step late")
 
     def on_gone(self, name: str, why: str) -> None:
-        """The plant's process is gone: the bag ends here, incomplete."""
+        """The plant's process is gone: the bag ends here, incomplete (before configure
+        there is no bag: the node is done)."""
+        if not self.configured:
+            if not self.done.done():
+                self.done.set_result(ERROR)
+            return
         if not self.run_ended.done():
             self._fail(f"{name} {why} before the end of the run; the bag ends here")
             self.run_ended.set_result(ERROR)
@@ -265,7 +279,10 @@ class RecorderNode(Node):
     def ready(self) -> bool:
         """Every declared loop publisher (the gate: commands, references) is recorded: matched
         for ``GATE_SETTLE_S`` (the publisher's side of the match lags this reader's, and a
-        VOLATILE publisher sends nothing to a reader it has not matched yet)."""
+        VOLATILE publisher sends nothing to a reader it has not matched yet); never before
+        the recorder is active."""
+        if not self.active:
+            return False
         for gate_topics, needed in self._gate:
             matched = 0
             for topic in gate_topics:
@@ -322,6 +339,10 @@ class RecorderNode(Node):
             self._last_flush = now
         if self.run_ended.done() and now - self._last_change > self.quiet_s:
             self.close()
+
+    def cleanup(self) -> None:
+        """Close the bag (what it holds so far)."""
+        self.close()
 
     def close(self) -> None:
         """Close the bag (idempotent); the summary and metadata.yaml are written here, with

@@ -10,8 +10,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from rclpy.node import Node
-from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 
 from pkm_interfaces_py import cdr, convert, qos, topics
@@ -28,14 +26,26 @@ from pkm_ros.nodes.common import (
     spin_node,
     wait_for_acks,
 )
+from pkm_ros.nodes.lifecycle import ManagedNode
 from pkm_ros.nodes.parameters import at_least, declare, positive
 
 
-class TrajectoryNode(Node):
-    """rclpy adapter around a core ReferenceTrajectory."""
+class TrajectoryNode(ManagedNode):
+    """rclpy adapter around a core ReferenceTrajectory; a managed node
+    (`pkm_ros.nodes.lifecycle`) that streams only while active."""
 
     def __init__(self, recording: Recording | None = None, **kwargs: Any) -> None:
+        self._recording = recording
         super().__init__("trajectory", **kwargs)
+
+    def watch(self) -> None:
+        """Announce liveliness; end when the plant is gone."""
+        end_when_plant_gone(self, self.done)
+
+    def configure(self) -> None:
+        """Read the experiment, build the trajectory (checked against the run), create the
+        reference publishers."""
+        recording = self._recording
         experiment = declare_experiment(self)
         chunk_s = declare(self, "chunk_duration_s", 0.05, positive)
         self.lookahead_chunks = declare(self, "lookahead_chunks", 2, at_least(1))
@@ -46,24 +56,26 @@ class TrajectoryNode(Node):
         self.chunk_steps = max(1, round(chunk_s * 1e9 / self.period_ns))
         self.total_steps = experiment.n_steps + 1
         self.next_step = 0
-        self.done = Future()
         self.joint_pub = LoopPublisher(self, convert.JointTrajectory, topics.REFERENCE_JOINT,
                                        qos.LOOP, recording)
         self.task_pub = LoopPublisher(self, convert.JointTrajectory, topics.REFERENCE_TASK,
                                       qos.LOOP, recording)
         self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP)
         finish_with_plant(self, self.done)
-        end_when_plant_gone(self, self.done)
         # Declared readers of the joint reference (controllers, a recorder): the first chunks
         # wait for them, so a VOLATILE reader (a user's node with default QoS) misses nothing.
         self.min_reference_subscribers = declare(self, "min_reference_subscribers", 0,
                                                  at_least(0))
         self._start_timer = self.create_timer(0.005, self.on_start)
+
+    def activate(self) -> None:
+        """Stream from now on (the first chunks once the readers have matched)."""
         self.on_start()
 
     def on_start(self) -> None:
-        """Publish the first chunks once the declared reference readers have matched."""
-        if self._start_timer is None or \
+        """Publish the first chunks once active and the declared reference readers have
+        matched."""
+        if self._start_timer is None or not self.active or \
                 self.joint_pub.publisher.get_subscription_count() < self.min_reference_subscribers:
             return
         self.destroy_timer(self._start_timer)
@@ -92,7 +104,7 @@ class TrajectoryNode(Node):
 
     def on_clock(self, msg: Clock) -> None:
         """Keep ``lookahead_chunks`` chunks ahead of sim time."""
-        if self._start_timer is not None:
+        if self._start_timer is not None or not self.active:
             return  # the declared readers have not all matched yet: on_start publishes first
         step = convert.stamp_ns(msg.clock) // self.period_ns
         self.publish_until(step + self.lookahead_chunks * self.chunk_steps)

@@ -20,10 +20,13 @@ from pathlib import Path
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticStatus
+from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.experiment import Experiment
 from pkm_ros.nodes.common import EXIT_RUN_FAILED, close_nodes, ros_context
+from pkm_ros.nodes.lifecycle import LifecycleDriver
 from pkm_ros.nodes.markers import MARKERS_RATE_HZ
 from pkm_ros.nodes.plant_node import OUTCOME_TAG
 
@@ -116,6 +119,8 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
                              external_controllers=external_controllers)
     for name, values in (node_overrides or {}).items():
         params[name].update(values)
+    for values in params.values():
+        values["autostart"] = False  # brought up below, through the lifecycle services
     # one process, one DDS participant: our nodes cannot die apart, and Fast DDS reports no
     # liveliness between the endpoints of one participant (awaiting it hung the run): the
     # plant watches the external controllers only
@@ -141,6 +146,15 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
             executor = EventsExecutor(context=context)
             for node in nodes:
                 executor.add_node(node)
+            runner = Node("pkm_graph", context=context)
+            nodes.append(runner)
+            executor.add_node(runner)
+            refused = LifecycleDriver(runner, lambda t: executor.spin_once(timeout_sec=t)) \
+                .bring_up(n.get_name() for n in nodes[:-1])
+            if refused is not None:
+                node = next(n for n in nodes if n.get_name() == refused.split(":")[0])
+                raise getattr(node, "configure_error", None) or ConfigError(
+                    f"{refused} failed")
             deadline = time.monotonic() + timeout_s
             while not plant.done.done() and time.monotonic() < deadline:
                 executor.spin_until_future_complete(plant.done, timeout_sec=1.0)
@@ -183,6 +197,8 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
                              external_controllers=external_controllers)
     for name, values in (node_overrides or {}).items():
         params[name].update(values)
+    for values in params.values():
+        values["autostart"] = False  # brought up by `_bring_up`, through the lifecycle services
     processes: dict[str, subprocess.Popen[bytes]] = {}
     outputs: dict[str, Any] = {}
     files = contextlib.ExitStack()
@@ -198,7 +214,9 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
                                                stderr=subprocess.STDOUT)
         if on_started is not None:
             on_started(processes)
-        failed = _supervise(processes, timeout_s)
+        refused = _bring_up(processes, [n for n in processes if n != "plant"] + ["plant"],
+                            timeout_s)
+        failed = [refused] if refused is not None else _supervise(processes, timeout_s)
         overdue = {n for n, p in processes.items() if p.poll() is None}
         _stop(processes.values())
         logs = {}
@@ -209,6 +227,10 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
             for name, text in logs.items():
                 (Path(bag).parent / f"{name}.log").write_bytes(text)
         outcome = _plant_outcome(logs["plant"].decode(errors="replace"))
+        if refused is not None:
+            name, _, why = refused.partition(": ")
+            return GraphResult(False, f"{name}: {why}{_logged_error(logs[name])}", float("nan"),
+                               -1)
         if failed == ["(timeout)"]:
             return GraphResult(False, f"timed out after {timeout_s:g} s", timeout_s,
                                outcome.get("steps", -1))
@@ -226,6 +248,43 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
     finally:
         _stop(processes.values())
         files.close()
+
+
+def _bring_up(processes: dict[str, subprocess.Popen[bytes]], order: list[str],
+              timeout_s: float) -> str | None:
+    """Configure, then activate, every node process in ``order`` through its lifecycle
+    services (the plant last: its activation starts the loop); ``"NAME: why"`` of the first
+    that refuses or does not answer, or None (also when a node exits meanwhile: the
+    supervisor reports it)."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    def gone(name: str) -> str | None:
+        code = processes[name].poll()
+        return None if code is None else f"exited with status {code}"
+
+    with ros_context() as context:
+        runner = Node("pkm_graph", context=context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(runner)
+        try:
+            refused = LifecycleDriver(runner, lambda t: executor.spin_once(timeout_sec=t),
+                                      gone).bring_up(order, timeout_s)
+            return None if refused is None else f"{refused} refused"
+        except ConfigError as error:
+            if any(process.poll() is not None for process in processes.values()):
+                return None  # a node exited: the supervisor says why, as during the run
+            return str(error)
+        finally:
+            executor.shutdown()
+            runner.destroy_node()
+
+
+def _logged_error(log: bytes) -> str:
+    """``: MESSAGE`` of the last error a node logged (its refused configure), or ""."""
+    for line in reversed(log.decode(errors="replace").splitlines()):
+        if line.startswith("[ERROR]") and "]: " in line:
+            return ": " + line.split("]: ", 1)[1]
+    return ""
 
 
 # How often the supervisor looks at its nodes [s], and how long the others may take to exit

@@ -73,6 +73,7 @@ def test_each_node_goes_through_the_lifecycle_over_its_services(
                 assert driver.transition(kind, "cleanup")
                 assert driver.state(kind) == "unconfigured"
                 assert len(list(node.publishers)) + len(list(node.subscriptions)) == entities
+                assert not node.done.done()  # a ros2 run process stays, to be configured again
                 if kind == "recorder":
                     assert (tmp_path / "bag" / "metadata.yaml").is_file()
                     node.set_parameters([Parameter("bag_path", value=str(tmp_path / "b2"))])

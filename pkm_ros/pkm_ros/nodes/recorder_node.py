@@ -341,10 +341,16 @@ class RecorderNode(ManagedNode):
             self.close()
 
     def cleanup(self) -> None:
-        """Close the bag (what it holds so far)."""
-        self.close()
+        """Close the bag (what it holds so far); the node stays, to be configured again."""
+        self._close_bag()
 
     def close(self) -> None:
+        """Close the bag (`_close_bag`) and complete ``done``: the recorder's part is over."""
+        self._close_bag()
+        if not self.done.done():
+            self.done.set_result(self.run_ended.result() if self.run_ended.done() else OK)
+
+    def _close_bag(self) -> None:
         """Close the bag (idempotent); the summary and metadata.yaml are written here, with
         the nodes that published commands (``pkm/command_publishers``) and the recording's
         errors (``pkm/recording_errors``), if any."""
@@ -359,8 +365,6 @@ class RecorderNode(ManagedNode):
             if self.errors:
                 self.writer.custom_data[RECORDING_ERRORS] = "; ".join(self.errors)
             self.writer.close()
-        if not self.done.done():
-            self.done.set_result(self.run_ended.result() if self.run_ended.done() else OK)
 
 
 def main(args: list[str] | None = None) -> int:

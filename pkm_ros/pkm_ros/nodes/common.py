@@ -201,7 +201,7 @@ def announce_and_watch(node: Node, watched: Iterable[str],
 ACK_BUDGET_S = 30.0
 # key of the plant's final /diagnostics value naming the node whose loss ended the run
 LOST_PARTICIPANT = "lost_participant"
-ACK_BUDGET_AFTER_LOSS_S = 0.5
+ACK_BUDGET_AFTER_LOSS_S = 0.2
 
 
 def wait_for_acks(publishers: Iterable[Any], budget_s: float) -> None:

@@ -53,6 +53,8 @@ from pkm_ros.nodes.parameters import at_least, declare, node_names, positive
 OUTCOME_TAG = "pkm-plant-outcome "
 # [s] how long an exiting plant waits for its declared /diagnostics readers to match
 READERS_AT_EXIT_WAIT_S = 10.0
+# [s] how long a plant that lost a participant waits for the others to read the end and leave
+SURVIVORS_AT_EXIT_WAIT_S = 2.0
 
 
 class PlantNode(ManagedNode):
@@ -386,6 +388,19 @@ class PlantNode(ManagedNode):
             while self.diagnostics.publisher.get_subscription_count() < \
                     self.min_diagnostics_subscribers and time.monotonic() < deadline:
                 time.sleep(0.01)
+        # After a loss the dead node's reader stays matched, and never acknowledges, until its
+        # DDS lease ends (20 s), so the acknowledgements below get a short budget. The
+        # survivors leave once they have read the end: until they have (at most
+        # SURVIVORS_AT_EXIT_WAIT_S), the end status stays deliverable. (Measured: with 0.5 s
+        # alone, the recorder missed it in 2 of 10 runs whose controller was killed at step 0,
+        # and ended 1-2 s later on "plant exited", exit status 4.)
+        if self.lost_participant is not None:
+            deadline = time.monotonic() + SURVIVORS_AT_EXIT_WAIT_S
+            while self.diagnostics.publisher.get_subscription_count() > 1 and \
+                    time.monotonic() < deadline:
+                time.sleep(0.01)
+            if self.diagnostics.publisher.get_subscription_count() <= 1:
+                return  # the survivors have left: only the dead node's readers remain
         wait_for_acks((self.diagnostics.publisher, self.state_pub.publisher,
                        self.actuators_pub.publisher, self.pose_pub.publisher,
                        self.twist_pub.publisher, self.clock_pub.publisher,

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -140,3 +142,25 @@ def run_graph_from_params(tmp_path: Path, experiment: str, duration_s: float,
                 process.kill()
         rclpy.try_shutdown(context=context)
     return received
+
+
+@contextlib.contextmanager
+def planar_recorder(bag: Path) -> Iterator[Any]:
+    """A planar_p2p_pid RecorderNode writing ``bag`` in a private context (autostarted,
+    without a plant: no run), destroyed on exit."""
+    from rclpy.parameter import Parameter
+
+    from pkm_ros.core.experiment import load_experiment
+    from pkm_ros.nodes.common import ros_context
+    from pkm_ros.nodes.recorder_node import RecorderNode
+
+    experiment = load_experiment("planar_p2p_pid")
+    assert experiment.source is not None
+    with ros_context() as context:
+        recorder = RecorderNode(context=context, parameter_overrides=[
+            Parameter("experiment", value=str(experiment.source)),
+            Parameter("bag_path", value=str(bag))])
+        try:
+            yield recorder
+        finally:
+            recorder.destroy_node()

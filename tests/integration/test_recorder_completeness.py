@@ -2,34 +2,17 @@
 
 from __future__ import annotations
 
-import contextlib
 import struct
-from collections.abc import Iterator
 from pathlib import Path
 from types import SimpleNamespace
 
-from rclpy.parameter import Parameter
+from support import planar_recorder
 
 from pkm_interfaces_py import topics
 from pkm_ros.bags.reader import custom_data
 from pkm_ros.core.experiment import load_experiment
-from pkm_ros.nodes.common import OK, ros_context
+from pkm_ros.nodes.common import OK
 from pkm_ros.nodes.recorder_node import RECORDING_ERRORS, RecorderNode
-
-
-@contextlib.contextmanager
-def _recorder(bag: Path) -> Iterator[RecorderNode]:
-    """A planar_p2p_pid recorder writing ``bag``, destroyed on exit."""
-    experiment = load_experiment("planar_p2p_pid")
-    assert experiment.source is not None
-    with ros_context() as context:
-        recorder = RecorderNode(context=context, parameter_overrides=[
-            Parameter("experiment", value=str(experiment.source)),
-            Parameter("bag_path", value=str(bag))])
-        try:
-            yield recorder
-        finally:
-            recorder.destroy_node()
 
 
 def _end_ok(recorder: RecorderNode, steps: int) -> list[str]:
@@ -43,7 +26,7 @@ def _end_ok(recorder: RecorderNode, steps: int) -> list[str]:
 def _close_after(bag: Path, steps: int, command_stamps: int) -> list[str]:
     """The errors of a recorder closed after a run of ``steps`` that ended OK, with commands
     recorded for ``command_stamps`` of them."""
-    with _recorder(bag) as recorder:
+    with planar_recorder(bag) as recorder:
         controller = SimpleNamespace(record=None)  # a loop publisher of this process
         recorder.attach(recorder.command_topic, controller)
         for k in range(command_stamps):
@@ -77,7 +60,7 @@ def _record_forward(bag: Path, sequence: list[tuple[str, int]], steps: int) -> l
     order ``sequence`` gives (("state", k) or ("forward", i)), end a run of ``steps`` OK
     and return its errors."""
     period_ns = load_experiment("planar_p2p_pid").period_ns
-    with _recorder(bag) as recorder:
+    with planar_recorder(bag) as recorder:
         plant, controller = SimpleNamespace(record=None), SimpleNamespace(record=None)
         recorder.attach(topics.ENCODER_STATE, plant)
         recorder.attach(recorder.forward_topic, controller)

@@ -11,16 +11,15 @@ from types import SimpleNamespace
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from support import planar_recorder
 from trajectory_msgs.msg import JointTrajectory
 
 from pkm_interfaces_py import topics
 from pkm_ros.bags.reader import custom_data
-from pkm_ros.core.experiment import load_experiment
 from pkm_ros.nodes import recorder_node
-from pkm_ros.nodes.common import OK, ros_context
+from pkm_ros.nodes.common import OK
 from pkm_ros.nodes.recorder_node import COMMAND_PUBLISHERS, GATE_SETTLE_S, RecorderNode
 
 
@@ -28,13 +27,8 @@ from pkm_ros.nodes.recorder_node import COMMAND_PUBLISHERS, GATE_SETTLE_S, Recor
 def _recorder_and_controller(bag: Path) -> Iterator[tuple[RecorderNode, Node, dict]]:
     """A planar_p2p_pid recorder writing ``bag``, a node ``late_pd`` publishing what its gate
     waits for, and a switch ``names_known`` of what the recorder's graph queries tell."""
-    experiment = load_experiment("planar_p2p_pid")
-    assert experiment.source is not None
-    with ros_context() as context:
-        recorder = RecorderNode(context=context, parameter_overrides=[
-            Parameter("experiment", value=str(experiment.source)),
-            Parameter("bag_path", value=str(bag))])
-        controller = Node("late_pd", context=context)
+    with planar_recorder(bag) as recorder:
+        controller = Node("late_pd", context=recorder.context)
         controller.create_publisher(JointState, recorder.command_topic, 10)
         controller.create_publisher(JointTrajectory, topics.REFERENCE_JOINT, 10)
         controller.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
@@ -53,7 +47,6 @@ def _recorder_and_controller(bag: Path) -> Iterator[tuple[RecorderNode, Node, di
             yield recorder, controller, switch
         finally:
             controller.destroy_node()
-            recorder.destroy_node()
 
 
 def _ready_after(recorder: RecorderNode, wait_s: float) -> bool:

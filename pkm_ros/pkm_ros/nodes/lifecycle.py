@@ -18,7 +18,7 @@ controllers are, with the lifecycle_msgs services a user or a launcher drives it
 
 ``autostart`` (default true) configures and activates at construction, so ``ros2 run`` and
 the containers start a node as before; the graph runners start ours with ``autostart:
-false`` and drive the transitions through the services (`drive`).
+false`` and drive the transitions through the services (`LifecycleDriver`).
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ from pkm_ros.nodes.parameters import declare
 
 SUCCESS = TransitionCallbackReturn.SUCCESS
 FAILURE = TransitionCallbackReturn.FAILURE
-# the order a runner brings a graph up in: the plant last, since its activation starts the loop
+# what `LifecycleDriver.bring_up` asks every node for, one transition for all after the other
 BRING_UP = ("configure", "activate")
 # the state each transition (by its label) ends in
 _GOALS = {"configure": "inactive", "activate": "active", "deactivate": "inactive",
@@ -236,12 +236,14 @@ class LifecycleDriver:
         response = self._call(name, GetState, GetState.Request(), "get_state", timeout_s)
         return str(response.current_state.label)
 
-    def bring_up(self, names: Iterable[str], timeout_s: float = 30.0) -> str | None:
-        """Configure every node of ``names``, then activate each, in that order; the first
-        that refuses, as ``"NAME: TRANSITION"``, or None."""
+    def bring_up(self, names: Iterable[str], timeout_s: float = 30.0
+                 ) -> tuple[str, str] | None:
+        """Configure every node of ``names``, then activate each, in that order (the plant
+        last: its activation starts the loop); the first refusal, as (node, transition), or
+        None."""
         names = tuple(names)
         for transition in BRING_UP:
             for name in names:
                 if not self.transition(name, transition, timeout_s):
-                    return f"{name}: {transition}"
+                    return name, transition
         return None

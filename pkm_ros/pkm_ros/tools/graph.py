@@ -152,9 +152,10 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
             refused = LifecycleDriver(runner, lambda t: executor.spin_once(timeout_sec=t)) \
                 .bring_up(n.get_name() for n in nodes[:-1])
             if refused is not None:
-                node = next(n for n in nodes if n.get_name() == refused.split(":")[0])
+                name, transition = refused
+                node = next(n for n in nodes if n.get_name() == name)
                 raise getattr(node, "configure_error", None) or ConfigError(
-                    f"{refused} failed")
+                    f"{name}: {transition} failed")
             deadline = time.monotonic() + timeout_s
             while not plant.done.done() and time.monotonic() < deadline:
                 executor.spin_until_future_complete(plant.done, timeout_sec=1.0)
@@ -216,7 +217,7 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
             on_started(processes)
         refused = _bring_up(processes, [n for n in processes if n != "plant"] + ["plant"],
                             timeout_s)
-        failed = [refused] if refused is not None else _supervise(processes, timeout_s)
+        failed = [] if refused is not None else _supervise(processes, timeout_s)
         overdue = {n for n, p in processes.items() if p.poll() is None}
         _stop(processes.values())
         logs = {}
@@ -269,7 +270,7 @@ def _bring_up(processes: dict[str, subprocess.Popen[bytes]], order: list[str],
         try:
             refused = LifecycleDriver(runner, lambda t: executor.spin_once(timeout_sec=t),
                                       gone).bring_up(order, timeout_s)
-            return None if refused is None else f"{refused} refused"
+            return None if refused is None else f"{refused[0]}: {refused[1]} refused"
         except ConfigError as error:
             if any(process.poll() is not None for process in processes.values()):
                 return None  # a node exited: the supervisor says why, as during the run

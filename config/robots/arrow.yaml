@@ -73,3 +73,23 @@ plant:
     - actuators: [qT1, qT2]
       policy: warn
       speed: {value: 57.59586531581288, unit: "rad/s", source: "seed 002 section 5.1 (TMB0140-100-3RBS, 550 rpm)"}
+# What the plant does once its command watchdog trips (core/plant/safe_action.py), to the end of the run.
+safe_action:
+  kind: hold_position
+  reason: >-
+    Zero force would let the 10 kg platform fall: the rails are horizontal and frictionless in the plant, so the
+    arms' thrust drives the sliders along them (7 mm of fall in the first 40 ms from the pass's start pose). A
+    stiff PD on every encoder position about the position
+    latched at the trip, plus the paper model's gravity term at that pose (eq 22 at rest: the minimum-norm slider
+    forces that carry m_P g, no internal force between the redundant sliders), holds the platform; the turntable
+    needs no gravity term (eq 24: springs cancel it) and is held by its two motors' PD alone.
+  watchdog_timeout: {value: 0.002, unit: s, source: "assumed: 10 periods of the 5 kHz loop (seed 002 section 5.1)"}
+  gravity_compensation: true
+  gains:
+    - actuators: [q1, q2, q3, q4, q5, q6]
+      kp: {value: 3.45e+6, unit: N/m, source: "assumed: m wn^2 with m = 35 kg (the heaviest slider's effective mass at the start pose; the plant's non-rigid actuator-space modes are 14.6-71 kg) and wn = 2 pi 50 Hz: wn = 220-487 rad/s over the modes, wn T <= 0.1 at 5 kHz (seed 002 Table 2's kp is 5.9e6)"}
+      kd: {value: 2.2e+4, unit: "N*s/m", source: "assumed: 2 m wn (zeta = 1 on 35 kg; 0.70-1.55 over the modes); sampled with ZOH and the backward-difference velocity at 5 kHz the spectral radius is 0.968 < 1"}
+    - actuators: [qT1, qT2]
+      kp: {value: 600.0, unit: "N*m/rad", source: "assumed: the table axis (I_T = 1.204 kg*m^2, both motors: the plant's mode of 0.602 kg*m^2 per motor) at wn = sqrt(kp / 0.602) = 31.6 rad/s (5 Hz); soft, because the 3.1e-4 rad encoder steps would otherwise saturate the D term"}
+      kd: {value: 38.0, unit: "N*m*s/rad", source: "assumed: 2 x 0.602 x wn, zeta = 1; one encoder step is a 1.57 rad/s velocity step at 5 kHz, which the velocity filter spreads over 2 ms"}
+      velocity_filter_tau: {value: 0.002, unit: s, source: "assumed: 10 periods; the phase lag at wn is 3.6 deg, and with it the sampled loop's spectral radius is 0.995 < 1"}

@@ -80,3 +80,17 @@ plant:
   ratings:
     policy: warn
     speed: {value: 10.0, unit: "rad/s", source: "proposed: geared output speed (about 100 rpm); the circle needs under 0.2 rad/s"}
+# What the plant does once its command watchdog trips (core/plant/safe_action.py), to the end of the run.
+safe_action:
+  kind: hold_position
+  reason: >-
+    Zero torque would drop the plate and tool under gravity: the plant's arm friction (at most 0.45 N*m with
+    stiction) is below the 0.8-1.5 N*m of gravity load at the Test 1 start pose. A stiff PD on every encoder
+    position about the position latched at the trip, plus the paper model's gravity term at that pose (eq 1 at
+    rest on the four motors; the table has no model in seed 003 and gets 0: its cradle is balanced, and the PD
+    carries the workpiece's m g d sin(alpha) <= 0.55 N*m), holds tool and table.
+  watchdog_timeout: {value: 0.010, unit: s, source: "assumed: 10 periods of the 1 kHz loop (notes 4.3)"}
+  gravity_compensation: true
+  gains:
+    kp: {value: 800.0, unit: "N*m/rad", source: "assumed: J wn^2 with J = 0.051 kg*m^2 (the heaviest arm's effective inertia at the Test 1 start pose; the plant's actuator-space modes are 0.023-0.095 kg*m^2) and wn = 2 pi 20 Hz: wn = 92-185 rad/s over the modes, wn T <= 0.19 at 1 kHz; friction (<= 0.4 N*m) then leaves at most 5e-4 rad"}
+    kd: {value: 13.0, unit: "N*m*s/rad", source: "assumed: 2 J wn (zeta = 1 on 0.051 kg*m^2; 0.74-1.51 over the modes); sampled with ZOH and the backward-difference velocity at 1 kHz the spectral radius is 0.935 < 1"}

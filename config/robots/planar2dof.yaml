@@ -36,3 +36,16 @@ plant:
   sensors:
     encoder:
       resolution: {value: 2.0e-7, unit: m, source: "seed 001 section IV (linear encoders, 0.2 um/count)"}
+# What the plant does once its command watchdog trips (core/plant/safe_action.py), to the end of the run.
+safe_action:
+  kind: hold_position
+  reason: >-
+    Zero force is not safe: the plant has no friction, so after a trip mid-move (0.2 m/s on the seed 001 quintic)
+    both sliders would coast on into their end stops. A stiff PD on the encoder positions about the position
+    latched at the trip stops them within a fraction of a millimetre and holds there; no gravity compensation,
+    since the stage lies in a horizontal plane (the model has no gravity term).
+  watchdog_timeout: {value: 0.005, unit: s, source: "assumed: 10 periods of the 2 kHz loop (seed 001 section V): tolerates a few late samples, and a command held that long at the 40 N limit moves a 0.8 kg slider at most 0.6 mm from rest"}
+  gravity_compensation: false
+  gains:
+    kp: {value: 5.0e+4, unit: N/m, source: "assumed: the planar2dof_pid design, m wn^2 with m = 0.8 kg (the plant's actuator-space modes are 0.74 and 0.82 kg at the start pose) and wn = 2 pi 40 Hz: wn T = 0.13 at 2 kHz"}
+    kd: {value: 400.0, unit: "N*s/m", source: "assumed: 2 zeta m wn with zeta = 1 (0.99-1.04 on both modes); sampled with ZOH and the backward-difference velocity at 2 kHz the loop's spectral radius is 0.92 < 1"}

@@ -87,3 +87,15 @@ plant:
     speed:   {value: 858.7019919812102, unit: "rad/s", source: "seed 000 Table 1 (rated speed 8200 rpm)"}
     current: {value: 3.4, unit: A, source: "seed 000 Table 1 (Ia,max)"}
     voltage: {value: 12.0, unit: V, source: "assumed: notes 1.1 propose 12 V nominal (Ia,max = 3.4 A is about the stall current 12 V / 3.6 ohm); the drive's bus is 48 V"}
+# What the plant does once its command watchdog trips (core/plant/safe_action.py), to the end of the run.
+safe_action:
+  kind: zero_command
+  reason: >-
+    0 V on every motor, i.e. the armature short-circuited through the drive: the back-emf then brakes each leg with
+    F = -(eta Kt Ke k^2 / R) l_dot = -96.4 kN*s/m x l_dot (k = 50265 rad/m), so the 8.1 N of gravity per leg at home
+    (platform_inverse_dynamics at rest) lets the platform sink at only 84 um/s of leg travel, 0.8 mm over a 10 s run
+    against the +-80 mm stroke, with a 4.9 ms time constant on the 472 kg reflected leg mass; from speed the drive's
+    3.4 A limit caps the braking force at 2 kN per leg (a 44 mm/s leg stops in about 10 ms). It needs no encoder and
+    no model, and it is passive, so it stays stable whatever the platform does. A position hold in volts would
+    have to model the electrics inside the law; the short circuit already holds the platform to within tens of um.
+  watchdog_timeout: {value: 0.001, unit: s, source: "assumed: 10 periods of the 10 kHz loop (stewart_sine_cascade): at the 48 V supply a held command moves a leg from rest by at most 48 V / (Ke k) x 1 ms = 81 um"}

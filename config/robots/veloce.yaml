@@ -55,3 +55,18 @@ plant:
   ratings:
     policy: warn
     speed: {value: 57.5958653, unit: "rad/s", source: "seed 004 section 4 (550 rpm)"}
+# What the plant does once its command watchdog trips (core/plant/safe_action.py), to the end of the run.
+safe_action:
+  kind: hold_position
+  reason: >-
+    Zero torque would drop the plate under gravity onto the arms' end stops (the plant has no friction). A stiff
+    PD on the encoder positions about the position latched at the trip, plus the paper model's gravity term
+    G(q) (seed 004 eq 3) at that position, stops the arms within millimetres at the plate and holds them there.
+    With the 1 kg payload (veloce_payload_1kg, unknown to the nominal model) the PD carries the missing 2.2 N*m
+    on each lower-part arm with a static error of 5.6e-4 rad (0.25 mm of the lower part, 0.9 deg of tool angle).
+  watchdog_timeout: {value: 0.001, unit: s, source: "assumed: 10 periods of the 10 kHz loop (seed 004 section 4, Ts = 0.1 ms)"}
+  gravity_compensation: true
+  gains:
+    kp: {value: 4000.0, unit: "N*m/rad", source: "seed 004 Table 1 (K_p of PD), the stiffness the seed holds the robot with: on the plant's actuator-space modes of 0.058-0.129 kg*m^2 (start pose) wn = 176-262 rad/s, wn T = 0.026 at 10 kHz, far above the gravity stiffness |dG/dq| = 1.1 N*m/rad"}
+    kd: {value: 40.0, unit: "N*m*s/rad", source: "assumed: critically damped on the 0.093 kg*m^2 arm (2 sqrt(kp J) = 38.6), zeta 0.88-1.31 over the modes (the seed's 6 N*m*s/rad gives 0.2); sampled with ZOH, the backward-difference velocity and its filter at 10 kHz the spectral radius is 0.990 < 1"}
+    velocity_filter_tau: {value: 0.001, unit: s, source: "assumed: 10 periods; without it one count of the x4 encoder (veloce_x4_encoder, 3.1e-4 rad in 0.1 ms = 3.1 rad/s) would put 126 N*m through kd, the drive's limit; the phase lag at wn is at most 15 deg"}

@@ -15,7 +15,7 @@ from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.robots.base import Robot
 
 # top-level keys of every robot YAML (a model module adds its own as EXTRA_KEYS)
-ROBOT_KEYS = ("name", "model", "description", "extends", "parameters", "plant")
+ROBOT_KEYS = ("name", "model", "description", "extends", "parameters", "plant", "safe_action")
 
 
 def load_robot(name_or_path: str | Path) -> Robot:
@@ -45,7 +45,8 @@ def robot_data(path: Path) -> dict[str, Any]:
 
 def robot_from_dict(data: dict[str, Any], where: str = "robot") -> Robot:
     """Build a robot from an already-parsed robot YAML mapping (its keys checked: ROBOT_KEYS
-    and the model's EXTRA_KEYS at the top, the model's PARAMETER_KEYS in ``parameters``)."""
+    and the model's EXTRA_KEYS at the top, the model's PARAMETER_KEYS in ``parameters``),
+    with its ``safe_action`` section, if any, read into ``robot.safe_action``."""
     model = data.get("model")
     if not isinstance(model, str) or not model.isidentifier():
         raise ConfigError(f"{where}.model: missing or not a module name")
@@ -54,4 +55,11 @@ def robot_from_dict(data: dict[str, Any], where: str = "robot") -> Robot:
     except ModuleNotFoundError:
         raise ConfigError(f"{where}.model: unknown robot model '{model}'") from None
     check_keys(data, (*ROBOT_KEYS, *getattr(module, "EXTRA_KEYS", ())), where)
-    return module.from_config(data, where)
+    robot: Robot = module.from_config(data, where)
+    if "safe_action" in data:
+        # imported here: the plant package imports this one
+        from pkm_ros.core.plant.safe_action import safe_action_from_mapping
+
+        robot.safe_action = safe_action_from_mapping(data["safe_action"],
+                                                     f"{where}.safe_action", robot)
+    return robot

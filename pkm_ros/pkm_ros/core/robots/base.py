@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from pkm_ros.core.mechanism import Mechanism
+
+if TYPE_CHECKING:  # the plant package imports this module
+    from pkm_ros.core.plant.safe_action import SafeActionConfig
 
 
 class Robot(ABC):
@@ -24,6 +27,8 @@ class Robot(ABC):
         actuator_lower: Lower actuator limits [m or rad].
         actuator_upper: Upper actuator limits [m or rad].
         plant_section: The robot YAML's ``plant`` mapping (the parts the plant assembles).
+        safe_action: What the plant does once its command watchdog trips, from the robot
+            YAML's ``safe_action`` section (`pkm_ros.core.plant.safe_action`); None without.
     """
 
     name: str
@@ -35,6 +40,7 @@ class Robot(ABC):
     actuator_lower: np.ndarray
     actuator_upper: np.ndarray
     plant_section: dict[str, Any]
+    safe_action: SafeActionConfig | None = None
 
     @property
     def n_actuators(self) -> int:

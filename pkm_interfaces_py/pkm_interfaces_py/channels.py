@@ -140,12 +140,14 @@ def plant_effort_channels() -> tuple[Channel, ...]:
 
 def recorded_topics(command_kind: str, present: tuple[str, ...] = (),
                     force_sensors: tuple[str, ...] = (),
-                    switching_controllers: tuple[str, ...] = ()) -> dict[str, str]:
+                    switching_controllers: tuple[str, ...] = (),
+                    faults: bool = False) -> dict[str, str]:
     """topic -> type of every channel a run of a robot with ``command_kind`` commands records:
     the fixed ones, the optional ones in ``present``, the measured wrench of each sensor
-    named in ``force_sensors`` (`topics.force_sensor_topic`, WrenchStamped) and the switch
+    named in ``force_sensors`` (`topics.force_sensor_topic`, WrenchStamped), the switch
     events of each controller named in ``switching_controllers``
-    (`topics.switch_events_topic`, Header)."""
+    (`topics.switch_events_topic`, Header) and, for a run with ``faults``, the injected
+    faults (`topics.FAULTS`, Header)."""
     command = topics.command_topic(command_kind)
     forward = topics.forward_command_topic(command_kind)
     recorded = {c.topic: c.msgtype for c in CHANNELS
@@ -154,4 +156,6 @@ def recorded_topics(command_kind: str, present: tuple[str, ...] = (),
                 and (not c.optional or c.topic in present or c.topic == topics.CONTROLLER_STATE)}
     recorded.update((topics.force_sensor_topic(name), WRENCH_STAMPED) for name in force_sensors)
     recorded.update((topics.switch_events_topic(name), HEADER) for name in switching_controllers)
+    if faults:
+        recorded[topics.FAULTS] = HEADER
     return recorded

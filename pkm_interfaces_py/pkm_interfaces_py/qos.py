@@ -34,6 +34,16 @@ COMMAND_READER = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 
+# A real-time run's readers of the state, the command and /clock keep only the newest sample:
+# a reader that fell behind then answers the latest state, not a backlog of stale ones (as a
+# real control loop reads its sensors once per cycle). Compatible with the LOOP writers.
+LATEST = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
 DIAGNOSTICS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
     depth=100,

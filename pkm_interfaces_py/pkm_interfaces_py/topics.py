@@ -78,6 +78,11 @@ def switch_events_topic(controller_name: str) -> str:
     return f"/pkm/{controller_name}/switches"
 
 
+# Every fault a receiver injected (`pkm_ros.core.faults`): std_msgs/Header, stamp the step's,
+# frame_id what was done ("drop command from controller"). Recorded when a run has faults.
+FAULTS = "/pkm/faults"
+
+
 def is_run_end(name: str, message: str, level: int | bytes) -> bool:
     """Whether a /diagnostics status is the plant's end of the run: its "done" (OK) or the
     error that stopped it (ERROR); the plant's OK "started" and its warnings are not.

@@ -58,6 +58,9 @@ def embedded_experiment_yaml(experiment: Experiment) -> str:
         "duration_s": float(experiment.duration_s),
         "command_delay_steps": int(experiment.command_delay_steps),
         "timing": experiment.timing,
+        # a bag without faults embeds what it did before faults existed (byte for byte)
+        **({"faults": [fault.to_mapping() for fault in experiment.faults],
+            "fault_seed": int(experiment.fault_seed)} if experiment.faults else {}),
         "metrics": dict(experiment.metrics),
         "paper": dict(experiment.paper),
     }

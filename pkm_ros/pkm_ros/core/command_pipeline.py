@@ -129,6 +129,10 @@ class CommandAssembler:
         self._set[indices] = True
         return ""
 
+    def indices(self, names: tuple[str, ...]) -> np.ndarray | None:
+        """The actuator indices of a claim `add` has taken (None for one it has not)."""
+        return self._indices.get(names)
+
     def _reject(self, indices: np.ndarray, fallback: np.ndarray, reason: str) -> str:
         self.rejected += 1
         free = indices[~self._set[indices]]

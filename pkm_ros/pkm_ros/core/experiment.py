@@ -26,16 +26,26 @@ from pkm_ros.core.config import (
     section,
 )
 from pkm_ros.core.errors import ConfigError
+from pkm_ros.core.faults import (
+    FaultSpec,
+    check_nodes,
+    check_seed,
+    check_windows,
+    parse_faults,
+)
+from pkm_ros.core.faults import check_timing as check_fault_timing
 
 if TYPE_CHECKING:
     from pkm_ros.core.plant.base import Plant
     from pkm_ros.core.robots.base import Robot
     from pkm_ros.core.trajectories.base import ReferenceTrajectory
 
-TIMING_MODES = ("lockstep",)
+# lockstep: the plant waits for each step's command (sim time, bit-reproducible); realtime: the
+# plant is paced by the wall clock and applies the latest command it has (zero-order hold)
+TIMING_MODES = ("lockstep", "realtime")
 EXPERIMENT_KEYS = ("name", "description", "extends", "robot", "controller", "controllers",
                    "trajectory", "rate_hz", "duration_s", "command_delay_steps", "timing",
-                   "metrics", "paper")
+                   "faults", "fault_seed", "metrics", "paper")
 CONTROLLER_KEYS = ("scheme", "gains", "name", "actuators", "switches")
 SWITCH_KEYS = ("at_s", "scheme", "gains", "bumpless", "bumpless_tau_s")
 DEFAULT_BUMPLESS_TAU_S = 0.01  # [s] assumed: 100 steps at 10 kHz, 20 at 2 kHz
@@ -73,6 +83,18 @@ def check_duration_s(value: Any) -> float:
         InvalidValueError: Not a number, not finite or <= 0 (the caller names it).
     """
     return float(checked_number(value, above=0.0))
+
+
+def check_timing(value: Any) -> str:
+    """A timing mode, one of TIMING_MODES (``timing`` in YAML, ``--timing``, the nodes'
+    ``timing`` parameter).
+
+    Raises:
+        InvalidValueError: Not one of them (the caller names it).
+    """
+    if value not in TIMING_MODES:
+        raise InvalidValueError(f"expected one of {', '.join(TIMING_MODES)}, got {value!r}")
+    return str(value)
 
 
 def check_delay_steps(value: Any) -> int:
@@ -144,13 +166,16 @@ class Experiment:
         rate_hz: Control rate [Hz].
         duration_s: Simulated time [s].
         command_delay_steps: Samples between a command's computation and its application.
-        timing: ``lockstep`` (the plant owns time).
+        timing: ``lockstep`` (the plant owns time and waits for every command) or
+            ``realtime`` (the plant is paced by the wall clock, `pkm_ros.core.timing`).
         metrics: Metric settings (bands, windows), used by pkm_ros.core.metrics.
         paper: The paper's figures to print beside ours.
         source: File it was read from.
         controllers: Every controller (the first is ``scheme``/``gains``); empty: one
             controller named ``controller`` owning every actuator.
         switches: The single controller's switches (``controllers`` carry their own).
+        faults: Injected faults (`pkm_ros.core.faults`), in the run's order.
+        fault_seed: The seed every fault's draws derive from.
     """
 
     name: str
@@ -167,6 +192,8 @@ class Experiment:
     source: Path | None = None
     controllers: tuple[ControllerSpec, ...] = ()
     switches: tuple[SwitchSpec, ...] = ()
+    faults: tuple[FaultSpec, ...] = ()
+    fault_seed: int = 0
 
     def controller_specs(self) -> tuple[ControllerSpec, ...]:
         """The experiment's controllers (one owning every actuator unless it lists them)."""
@@ -188,19 +215,21 @@ class Experiment:
         """Number of control periods simulated."""
         return round(self.duration_s * 1e9 / self.period_ns)
 
-    def with_overrides(self, rate_hz: float | None = None,
-                       duration_s: float | None = None) -> Experiment:
-        """Copy with a different rate or duration, validated (`check_rate_hz`,
-        `check_duration_s`; the run must last at least one control period).
+    def with_overrides(self, rate_hz: float | None = None, duration_s: float | None = None,
+                       timing: str | None = None) -> Experiment:
+        """Copy with a different rate, duration or timing mode, validated (`check_rate_hz`,
+        `check_duration_s`, `check_timing`; the run must last at least one control period).
 
         Raises:
-            InvalidValueError: A value breaks its rule; its ``name`` is the field (``rate_hz`` or
-                ``duration_s``) and its ``problem`` can be given another name: the CLI's flag
-                (``--rate``) or a node's parameter.
+            InvalidValueError: A value breaks its rule; its ``name`` is the field (``rate_hz``,
+                ``duration_s`` or ``timing``) and its ``problem`` can be given another name: the
+                CLI's flag (``--rate``) or a node's parameter.
+            ConfigError: A fault that does not fit the run so changed (`check_faults`).
         """
-        changes: dict[str, float] = {}
+        changes: dict[str, Any] = {}
         for key, value, check in (("rate_hz", rate_hz, check_rate_hz),
-                                  ("duration_s", duration_s, check_duration_s)):
+                                  ("duration_s", duration_s, check_duration_s),
+                                  ("timing", timing, check_timing)):
             if value is not None:
                 try:
                     changes[key] = check(value)
@@ -211,7 +240,24 @@ class Experiment:
             raise InvalidValueError(f"must last at least one control period ({done.period_s:g} s "
                                     f"at {done.rate_hz:g} Hz), got {done.duration_s:g}",
                                     "duration_s")
+        done.check_faults()
         return done
+
+    def check_faults(self) -> None:
+        """The faults fit this run: their windows (at this rate and duration), the timing
+        mode (a kill is real time only) and the nodes they name.
+
+        Raises:
+            ConfigError: A fault that does not fit, naming where it came from.
+        """
+        if not self.faults:
+            return
+        check_windows(self.faults, self.duration_s, self.period_ns)
+        check_fault_timing(self.faults, self.timing)
+        controllers = [spec.name for spec in self.controller_specs()]
+        # a kill takes a controller or the trajectory: the plant is what must stay safe, and
+        # a recorder's death loses the record, not control
+        check_nodes(self.faults, controllers, ("trajectory",))
 
 
 def embed_program(trajectory: dict[str, Any], where: str) -> dict[str, Any]:
@@ -254,6 +300,28 @@ def with_gcode_program(experiment: Experiment, file: str | Path, directory: Path
     path.write_text(yaml.safe_dump(variant, sort_keys=False), encoding="utf-8")
     return replace(load_experiment(path), rate_hz=experiment.rate_hz,
                    duration_s=experiment.duration_s)
+
+
+def with_faults(experiment: Experiment, faults: tuple[FaultSpec, ...], directory: Path
+                ) -> Experiment:
+    """The experiment with ``faults`` injected after its own (``--fault``), written as
+    ``directory/<name>-faults.yaml`` (extending the experiment's own file) and loaded from
+    there, so that nodes in other processes, which load the experiment from its file, inject
+    them too; rate, duration and timing as ``experiment``'s.
+
+    Raises:
+        ConfigError: A fault that does not fit the run (`Experiment.check_faults`).
+    """
+    assert experiment.source is not None
+    combined = replace(experiment, faults=experiment.faults + faults)
+    combined.check_faults()
+    variant = {"extends": str(experiment.source.resolve()), "name": experiment.name,
+               "rate_hz": experiment.rate_hz, "duration_s": experiment.duration_s,
+               "timing": experiment.timing,
+               "faults": [fault.to_mapping() for fault in combined.faults]}
+    path = Path(directory) / f"{experiment.name}-faults.yaml"
+    path.write_text(yaml.safe_dump(variant, sort_keys=False), encoding="utf-8")
+    return load_experiment(path)
 
 
 def _inherit(parent: dict[str, Any], child: dict[str, Any]
@@ -300,20 +368,20 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
         rate = _required(data, "rate_hz", where, check_rate_hz)
         duration = _required(data, "duration_s", where, check_duration_s)
         specs = _controller_specs(data, where, duration)
-        timing = data.get("timing", "lockstep")
-        if timing not in TIMING_MODES:
-            raise ConfigError(f"{where}.timing: expected one of {TIMING_MODES}, got {timing!r}")
+        timing = named(f"{where}.timing", check_timing, data.get("timing", "lockstep"))
         delay = named(f"{where}.command_delay_steps", check_delay_steps,
                       data.get("command_delay_steps", 0))
         trajectory = section(data, "trajectory", where)
         from pkm_ros.core.trajectories import check_trajectory_keys
 
         check_trajectory_keys(trajectory, f"{where}.trajectory")
+        faults = parse_faults(data.get("faults"), f"{where}.faults", duration)
+        fault_seed = named(f"{where}.fault_seed", check_seed, data.get("fault_seed", 0))
         metrics = data.get("metrics") or {}
         if not isinstance(metrics, dict):
             raise ConfigError(f"{where}.metrics: expected a mapping")
         check_keys(metrics, METRICS_KEYS, f"{where}.metrics")
-    return Experiment(
+    experiment = Experiment(
         name=str(data.get("name", where)),
         robot=robot,
         scheme=specs[0].scheme,
@@ -328,7 +396,12 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
         source=path,
         controllers=specs if data.get("controllers") is not None else (),
         switches=specs[0].switches if data.get("controllers") is None else (),
+        faults=faults,
+        fault_seed=fault_seed,
     )
+    with naming_file("experiments", path, where):
+        experiment.check_faults()
+    return experiment
 
 
 def shipped_name(experiment: Experiment) -> str | None:

@@ -19,6 +19,7 @@ from pkm_ros.core.controllers.base import Controller
 from pkm_ros.core.controllers.slot import ControllerSlot
 from pkm_ros.core.errors import PkmError
 from pkm_ros.core.experiment import Experiment
+from pkm_ros.core.loop_faults import CommandFaults, StateFaults
 from pkm_ros.core.plant.assembly import build_plant
 from pkm_ros.core.plant.base import Plant
 from pkm_ros.core.record import RunRecord
@@ -100,6 +101,10 @@ def simulate(experiment: Experiment, run: RunObjects | None = None,
     u = np.zeros(n_act)
     pipeline = CommandPipeline(n_act, experiment.command_delay_steps)
     dt = experiment.period_s
+    # faults act at the receivers: the plant on the command, each controller on its state
+    command_faults = CommandFaults(experiment, robot.actuator_names)
+    state_faults = [StateFaults(experiment, slot.name) for slot in slots]
+    applied = np.zeros(n_act)
     record.status = {"level": "OK", "message": "done"}
     last = n
     for k in range(rows):
@@ -111,14 +116,17 @@ def simulate(experiment: Experiment, run: RunObjects | None = None,
             break
         if progress is not None and k % PROGRESS_EVERY_STEPS == 0:
             progress(k)
-        for slot in slots:
-            u[slot.indices] = slot.update(t, measurement, reference)
+        for slot, faults in zip(slots, state_faults, strict=True):
+            u[slot.indices] = slot.update(t, faults.apply(k, measurement), reference)
         record.command[k] = u
+        applied[:] = u
+        if command_faults:
+            command_faults.apply(k, applied)
         if state_names:
             record.controller_state[k] = np.concatenate(
                 [slot.controller.internal_state() for slot in slots])
         try:
-            plant.step(pipeline.push(u), dt)
+            plant.step(pipeline.push(applied), dt)
         except PkmError as error:
             record.status = {"level": "ERROR", "message": f"t = {(k + 1) * dt:.6f} s: {error}"}
             last = k + 1
@@ -127,6 +135,9 @@ def simulate(experiment: Experiment, run: RunObjects | None = None,
     record.status.update(steps=str(last), rejected_commands=str(pipeline.rejected),
                          max_loop_closure_gap_m=repr(max_gap_m),
                          **plant.summary())
+    if experiment.faults:
+        record.status["fault_events"] = str(
+            len(command_faults.events) + sum(len(f.events) for f in state_faults))
     return record.truncated(last + 1) if last < n else record
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import faulthandler
+import math
 import os
 import sys
 import time
@@ -35,18 +36,24 @@ EXIT_RUN_FAILED = 3
 
 
 def declare_experiment(node: Node) -> Experiment:
-    """Declare ``experiment``, ``rate_hz``, ``duration_s`` and load the experiment, checked as
-    ``pkm run`` checks its input (the same functions): the experiment file (unknown keys
-    included), the rate and duration (``rate_hz`` as ``--rate``: at most MAX_RATE_HZ), and
-    the predicted size of the run (`check_run_fits`), before the node creates anything.
+    """Declare ``experiment``, ``rate_hz``, ``duration_s``, ``timing`` and load the experiment,
+    checked as ``pkm run`` checks its input (the same functions): the experiment file (unknown
+    keys included), the rate, duration and timing mode (``rate_hz`` as ``--rate``: at most
+    MAX_RATE_HZ), and the predicted size of the run (`check_run_fits`), before the node
+    creates anything.
 
-    ``rate_hz`` and ``duration_s`` of 0 keep the experiment's values.
+    ``rate_hz`` and ``duration_s`` of 0, and ``timing`` "", keep the experiment's values.
 
     Raises:
         PkmError: One line naming the node and the parameter or the file.
     """
     from pkm_ros.core.config import InvalidValueError
-    from pkm_ros.core.experiment import check_duration_s, check_rate_hz, check_run_fits
+    from pkm_ros.core.experiment import (
+        check_duration_s,
+        check_rate_hz,
+        check_run_fits,
+        check_timing,
+    )
     from pkm_ros.nodes.parameters import declare, required, zero_or
 
     name = declare(node, "experiment", "",
@@ -55,9 +62,12 @@ def declare_experiment(node: Node) -> Experiment:
                    "experiment's")
     duration = declare(node, "duration_s", 0.0, zero_or(check_duration_s),
                        "simulated time [s]; 0: the experiment's")
+    timing = declare(node, "timing", "", lambda v: v if v == "" else check_timing(v),
+                     "lockstep or realtime; \"\": the experiment's")
     try:
         experiment = load_experiment(name).with_overrides(rate_hz=rate or None,
-                                                          duration_s=duration or None)
+                                                          duration_s=duration or None,
+                                                          timing=timing or None)
     except InvalidValueError as error:
         raise error.parameter(node.get_name()) from None
     try:
@@ -121,10 +131,14 @@ class Diagnostics:
                                         qos.DIAGNOSTICS, recording)
 
     def report(self, level: bytes, message: str, values: dict[str, str] | None = None,
-               t_ns: int = 0) -> None:
-        """Publish one status (and log it, except OK)."""
-        self._publisher.publish(cdr.diagnostic(self._node.get_name(), level, message, values,
-                                               t_ns))
+               t_ns: int = 0, status_name: str | None = None, log: bool = True) -> None:
+        """Publish one status (and, with ``log``, log it unless OK), named ``status_name``
+        (default: the node's name, which the run's end statuses must carry:
+        `topics.is_run_end`)."""
+        self._publisher.publish(cdr.diagnostic(status_name or self._node.get_name(), level,
+                                               message, values, t_ns))
+        if not log:
+            return
         if level == ERROR:
             self._node.get_logger().error(message)
         elif level == WARN:
@@ -267,6 +281,29 @@ def close_nodes(nodes: Iterable[Node]) -> None:
         node.destroy_node()
 
 
+def spin_until_done(executor: Any, node: Any, ok: Callable[[], bool],
+                    timeout_s: float = math.inf,
+                    progress: Callable[[int], None] | None = None) -> None:
+    """Spin ``executor`` until ``node.done`` completes, ``ok()`` turns false or ``timeout_s``
+    [s] has passed. A node with a ``paced`` Future (the real-time plant) runs its own loop,
+    ``node.run_paced``, once that completes, its waits spinning the executor.
+
+    Args:
+        progress: Called with ``node.k`` about once a second.
+    """
+    deadline = time.monotonic() + timeout_s
+    while not node.done.done() and ok() and time.monotonic() < deadline:
+        paced = getattr(node, "paced", None)  # (a managed node has it once configured)
+        if paced is not None and paced.done() and not node.done.done():
+            node.run_paced(lambda t: executor.spin_once(timeout_sec=t), progress)
+            continue
+        # EventsExecutor busy-waits without dispatching callbacks when given no timeout.
+        executor.spin_until_future_complete(node.done if paced is None else paced,
+                                            timeout_sec=min(1.0, timeout_s))
+        if progress is not None:
+            progress(node.k)
+
+
 def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create a node and spin it until it reports done or the process is interrupted.
 
@@ -287,9 +324,7 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int
         executor.add_node(node)
         done = getattr(node, "done", None)
         if done is not None:
-            # EventsExecutor busy-waits without dispatching callbacks when given no timeout.
-            while not done.done() and rclpy.ok():
-                executor.spin_until_future_complete(done, timeout_sec=60.0)
+            spin_until_done(executor, node, rclpy.ok)
             finish = getattr(node, "finish_before_exit", None)
             if finish is not None:
                 finish()

@@ -26,6 +26,7 @@ from pkm_ros.core.controllers.slot import ControllerSlot
 from pkm_ros.core.controllers.switching import SwitchingController, SwitchRefusedError
 from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import ControllerSpec, Experiment
+from pkm_ros.core.loop_faults import StateFaults
 from pkm_ros.core.plant.assembly import force_sensor_frames
 from pkm_ros.core.robots import load_robot
 from pkm_ros.core.robots.subset import RobotSubset
@@ -116,6 +117,11 @@ class ControllerNode(ManagedNode):
         self._command_cdr = cdr.JointStateCdr(names, 0, 0, len(names))
         self._command_data = b""
         self._measurement = Measurement(position=np.zeros(robot.n_actuators))
+        # lockstep faults on the encoder state, applied here ahead of the law as the core
+        # loop does; what acted goes out on /pkm/faults (and into the bag)
+        self._state_faults = StateFaults(experiment, spec.name)
+        self._faults_pub = LoopPublisher(self, Header, topics.FAULTS, qos.LOOP, recording) \
+            if self._state_faults.active else None
         self.command_pub = LoopPublisher(self, convert.JointState,
                                          topics.command_topic(robot.command_kind), qos.LOOP,
                                          recording)
@@ -124,7 +130,8 @@ class ControllerNode(ManagedNode):
         self._state_cdr = cdr.JointStateCdr(state_names, len(state_names)) if state_names else None
         self.state_pub = LoopPublisher(self, convert.JointState, topics.CONTROLLER_STATE,
                                        qos.LOOP, recording) if state_names else None
-        self.create_subscription(convert.JointState, topics.ENCODER_STATE, self.on_state, qos.LOOP)
+        self.create_subscription(convert.JointState, topics.ENCODER_STATE, self.on_state,
+                                 qos.LATEST if experiment.timing == "realtime" else qos.LOOP)
         self.create_subscription(convert.JointTrajectory, topics.REFERENCE_JOINT,
                                  self.on_reference, qos.LOOP)
         self._task_references: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None
@@ -275,6 +282,7 @@ class ControllerNode(ManagedNode):
             return
         t_ns, position, velocity, current = self._pending
         self._pending = None
+        _drop_before(t_ns, self._references, self._task_references, self._wrenches)
         q, q_dot, q_ddot = self._references.pop(t_ns)
         reference = Reference(position=q, velocity=q_dot, acceleration=q_ddot)
         if tasks is not None:
@@ -285,8 +293,12 @@ class ControllerNode(ManagedNode):
         self._measurement.current = current
         if wrenches is not None:
             self._measurement.wrench = wrenches.pop(t_ns)[0]
+        measurement = self._state_faults.apply(t_ns // self.period_ns, self._measurement)
+        event = self._state_faults.last_event
+        if event is not None and self._faults_pub is not None:
+            self._faults_pub.publish(cdr.header(t_ns, event.text))
         try:
-            u = self.slot.update(t_ns * 1e-9, self._measurement, reference)
+            u = self.slot.update(t_ns * 1e-9, measurement, reference)
         except PkmError as error:
             self.diagnostics.report(ERROR, f"t = {t_ns * 1e-9:.6f} s: {error}", t_ns=t_ns)
             return
@@ -300,6 +312,15 @@ class ControllerNode(ManagedNode):
             self.state_pub.publish(self._state_cdr.serialize(
                 t_ns, position=self.law.internal_state()))
 
+
+
+def _drop_before(t_ns: int, *by_stamp: dict[int, Any] | None) -> None:
+    """Forget what came for stamps before ``t_ns``: states a real-time plant published while
+    this controller was busy, never to be answered (in lockstep there are none). The dicts
+    are filled in stamp order, so the stale ones come first."""
+    for values in by_stamp:
+        while values and next(iter(values)) < t_ns:
+            del values[next(iter(values))]
 
 
 def main(args: list[str] | None = None, scheme: str | None = None) -> int:

@@ -1,24 +1,35 @@
-"""Plant node: owns sim time and steps the core plant in lockstep with the commands.
+"""Plant node: owns sim time and steps the core plant in lockstep with the commands, or
+paced by the wall clock.
 
-Step k: publish encoder state and truth stamped t_k = k*Ts (and /clock every
+Lockstep, step k: publish encoder state and truth stamped t_k = k*Ts (and /clock every
 ``clock_period_s``); wait for the command stamped t_k; push it through the command pipeline
 (validation, delay); integrate [t_k, t_k+1); publish t_k+1. After ``duration_s`` it reports
 "done" on /diagnostics. Wall time is read only for liveness (re-publishing a state whose
 command has not come), never for results.
+
+Real time (``timing: realtime``): the same steps on absolute wall-clock deadlines t0 + k*Ts
+(`pkm_ros.core.timing.Pacer`), never waiting for a command: at each deadline the plant
+integrates the last period with the latest command it has (zero-order hold) and counts how
+old it is; a deadline passed by whole periods is skipped ahead, the skipped steps integrated
+with the held command, so sim time stays locked to wall time. The owner of the executor runs
+that loop (`run_paced`) once ``paced`` completes; callbacks run inside its waits.
 """
 
 from __future__ import annotations
 
 import json
+import sys
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64MultiArray, Header
 from visualization_msgs.msg import MarkerArray
 
 from pkm_interfaces_py import cdr, convert, qos, topics
@@ -27,8 +38,11 @@ from pkm_interfaces_py.task_pose import pose_holds
 from pkm_ros.core.command_pipeline import CommandAssembler, CommandPipeline
 from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import check_delay_steps
+from pkm_ros.core.loop_faults import CommandFaults
 from pkm_ros.core.plant.assembly import build_plant, force_sensor_frames
+from pkm_ros.core.plant.safe_action import CommandWatchdog, SafeAction
 from pkm_ros.core.robots import load_robot
+from pkm_ros.core.timing import Pacer, TimingStats
 from pkm_ros.core.trajectories import build_trajectory
 from pkm_ros.nodes.common import (
     ACK_BUDGET_AFTER_LOSS_S,
@@ -48,13 +62,22 @@ from pkm_ros.nodes.common import (
 )
 from pkm_ros.nodes.lifecycle import ManagedNode
 from pkm_ros.nodes.markers import MARKERS_RATE_HZ, serialize_markers
-from pkm_ros.nodes.parameters import at_least, declare, node_names, positive
+from pkm_ros.nodes.parameters import at_least, declare, node_names, positive, zero_or
 
 OUTCOME_TAG = "pkm-plant-outcome "
 # [s] how long an exiting plant waits for its declared /diagnostics readers to match
 READERS_AT_EXIT_WAIT_S = 10.0
 # [s] how long a plant that lost a participant waits for the others to read the end and leave
 SURVIVORS_AT_EXIT_WAIT_S = 2.0
+# the real-time statistics' /diagnostics status (not the node's name: that status ends runs)
+TIMING_STATUS = "plant/timing"
+SAFE_ACTION_STATUS = "plant/safe_action"  # the watchdog's trip (WARN), recorded in the bag
+TIMING_REPORT_PERIOD_NS = 1_000_000_000  # 1 Hz, as ros2_control's controller manager
+COMMAND_TOPIC = "command"  # the loop topic whose arrivals the real-time plant classifies
+# a late real-time plant gives the executor's callbacks 1/CALLBACK_SHARE_WHEN_LATE of a period
+# before its cycle (a state's answer in one process takes several: the state to the
+# controller, its reference if due, the command back to the plant, the recorder's timers)
+CALLBACK_SHARE_WHEN_LATE = 2
 
 
 class PlantNode(ManagedNode):
@@ -85,6 +108,12 @@ class PlantNode(ManagedNode):
         self.plant.reset(trajectory.start_pose())
         self.pipeline = CommandPipeline(self.robot.n_actuators, int(delay))
         self.assembler = CommandAssembler(self.robot.actuator_names)
+        # lockstep faults on the commands, applied here ahead of the pipeline as the core
+        # loop does; what acted goes out on /pkm/faults (and into the bag)
+        self._command_faults = CommandFaults(experiment, self.robot.actuator_names)
+        self._faulty_command = np.zeros(self.robot.n_actuators)
+        self._faults_pub = LoopPublisher(self, Header, topics.FAULTS, qos.LOOP, recording) \
+            if experiment.faults else None
         self.period_ns = experiment.period_ns
         self.period_s = experiment.period_s
         self.n_steps = experiment.n_steps
@@ -105,7 +134,34 @@ class PlantNode(ManagedNode):
         # the history, TRANSIENT_LOCAL, but only while the plant lives)
         self.min_markers_subscribers = declare(self, "min_markers_subscribers", 0, at_least(0))
         self.k = 0
+        self._published_k = -1  # the step of the last state published
         self.started = False
+        # real time: completed when the run may start; the executor's owner then calls
+        # run_paced (lockstep: None)
+        self.realtime = experiment.timing == "realtime"
+        self.paced: Future | None = Future() if self.realtime else None
+        self.timing = TimingStats(self.period_ns) if self.realtime else None
+        self._t0_ns = 0
+        # the stamp (as a step) of the latest command each actuator has, -1: none yet
+        self._command_step = np.full(self.robot.n_actuators, -1, dtype=np.int64)
+        self._answered_steps = 0
+        # real time: the command watchdog and the robot's safe action (robot YAML safe_action);
+        # in lockstep the plant waits for every command and its pipeline refuses bad ones
+        # (declared in either mode, so that a parameters file serves both; 0: the robot's)
+        timeout_s = declare(self, "watchdog_timeout_s", 0.0, zero_or(positive))
+        self._command_watchdog: CommandWatchdog | None = None
+        if self.realtime and self.robot.safe_action is not None:
+            # it trips on stale or non-finite commands; one beyond the actuators' limits is
+            # clipped by the drive, as in lockstep (controllers do command past the limit
+            # after a large error: the planar computed torque asks 50 N of its 40 N drive
+            # once a slow real-time loop has let the error grow)
+            n = self.robot.n_actuators
+            self._command_watchdog = CommandWatchdog(
+                timeout_s or self.robot.safe_action.watchdog_timeout_s, np.full(n, -np.inf),
+                np.full(n, np.inf), self.robot.actuator_names, self.robot.command_units)
+        self._safe_action = SafeAction(self.robot) if self._command_watchdog else None
+        # (step, action) run once the real-time plant reaches the step: a kill fault
+        self.at_step: list[tuple[int, Callable[[], None]]] = []
         self._last_progress = time.monotonic()
         self._resends = 0
         self._wall_start = time.perf_counter()
@@ -154,14 +210,15 @@ class PlantNode(ManagedNode):
                            recording), cdr.WrenchStampedCdr(frame))
             for i, (name, frame) in enumerate(force_sensor_frames(self.robot))]
         self.diagnostics = Diagnostics(self, recording)
+        command_reader = qos.LATEST if self.realtime else qos.COMMAND_READER
         self.create_subscription(
             JointState, topics.command_topic(self.plant.command_kind), self.on_command,
-            qos.COMMAND_READER, event_callbacks=SubscriptionEventCallbacks(
+            command_reader, event_callbacks=SubscriptionEventCallbacks(
                 incompatible_qos=self.on_incompatible_command_publisher))
         # ros2_control-style stampless commands (Float64MultiArray in actuator order)
         self._forward_sub = self.create_subscription(
             Float64MultiArray, topics.forward_command_topic(self.plant.command_kind),
-            self.on_forward_command, qos.COMMAND_READER,
+            self.on_forward_command, command_reader,
             event_callbacks=SubscriptionEventCallbacks(
                 incompatible_qos=self.on_incompatible_command_publisher))
         self._watchdog = self.create_timer(0.01, self.on_watchdog)
@@ -224,9 +281,15 @@ class PlantNode(ManagedNode):
                 self._wall_start = time.perf_counter()
                 self._cpu_start = time.process_time()
                 self.diagnostics.report(OK, "started", {
-                    "steps": str(self.n_steps), "contract_version": CONTRACT_VERSION})
-                self.publish_state()
+                    "steps": str(self.n_steps), "contract_version": CONTRACT_VERSION,
+                    "timing": "realtime" if self.realtime else "lockstep"})
+                if self.paced is not None:
+                    self.paced.set_result(True)
+                else:
+                    self.publish_state()
             return
+        if self.realtime:
+            return  # no re-sent states and no command timeout: the clock goes on regardless
         idle = now - self._last_progress
         if idle > self.command_timeout_s:
             self.finish(ERROR, f"no command for t = {self.k * self.period_s:.6f} s within "
@@ -276,7 +339,11 @@ class PlantNode(ManagedNode):
         if conflict:
             self.finish(ERROR, f"t = {self.k * self.period_s:.6f} s: {conflict}")
             return
-        if convert.stamp_ns(msg.header.stamp) != self.k * self.period_ns:
+        stamp_ns = convert.stamp_ns(msg.header.stamp)
+        if self.realtime:
+            self._take_latest(names, convert.as_numpy(msg.effort), stamp_ns // self.period_ns)
+            return
+        if stamp_ns != self.k * self.period_ns:
             return  # a stale duplicate (answer to a re-published state) or from the future
         self._take(names, convert.as_numpy(msg.effort))
 
@@ -292,6 +359,9 @@ class PlantNode(ManagedNode):
         if conflict:
             self.finish(ERROR, f"t = {self.k * self.period_s:.6f} s: {conflict}")
             return
+        if self.realtime:  # the answer to the latest state
+            self._take_latest(names, convert.as_numpy(msg.data), self.k)
+            return
         self._take(names, convert.as_numpy(msg.data))
 
     def _take(self, names: tuple[str, ...], values: np.ndarray) -> None:
@@ -301,7 +371,14 @@ class PlantNode(ManagedNode):
         if not self.assembler.complete:
             return
         rejected = self.pipeline.rejected
-        applied = self.pipeline.push(self.assembler.values)
+        command = self.assembler.values
+        if self._command_faults:
+            command = self._faulty_command
+            command[:] = self.assembler.values
+            for event in self._command_faults.apply(self.k, command):
+                assert self._faults_pub is not None
+                self._faults_pub.publish(cdr.header(self.k * self.period_ns, event.text))
+        applied = self.pipeline.push(command)
         self.assembler.start()
         if self.pipeline.rejected != rejected:
             self._report_rejection(self.pipeline.last_rejection)
@@ -318,6 +395,135 @@ class PlantNode(ManagedNode):
         self.publish_state()
         if self.k >= self.n_steps:
             self.finish(OK, "done")
+
+    # -- real time ------------------------------------------------------------------------------
+    def _take_latest(self, names: tuple[str, ...], values: np.ndarray, step: int) -> None:
+        """Keep a command as its actuators' latest (real time): one older than what they
+        have, or for a state not yet published, is dropped; its arrival is classified by its
+        delay from the deadline of the state it answers."""
+        assert self.timing is not None
+        indices = self.assembler.indices(names)
+        if step > self.k or self.done.done() or (
+                indices is not None and step <= int(self._command_step[indices].min())):
+            return  # (after the end: the statistics are final)
+        # (0 for the first command: the clock starts with it; >= 0: after a pause the grid
+        # moved on, and an answer from before it is simply late)
+        self.timing.record_arrival(COMMAND_TOPIC, 0 if not self._t0_ns else max(
+            0, time.monotonic_ns() - (self._t0_ns + step * self.period_ns)))
+        self.assembler.start()  # every message is a complete claim of its own actuators
+        reason = self.assembler.add(names, values, self.pipeline.last_safe)
+        if reason:
+            self._report_rejection(reason)
+        indices = self.assembler.indices(names)
+        if indices is not None:
+            if step > int(self._command_step.max()):
+                self._answered_steps += 1
+            self._command_step[indices] = step
+
+    def run_paced(self, spin_once: Callable[[float], None],
+                  progress: Callable[[int], None] | None = None) -> None:
+        """The real-time loop, from ``paced`` to the end of the run.
+
+        Args:
+            spin_once: Runs the executor's callbacks for at most the given time [s] (the
+                pacer's sleep: commands arrive while the plant waits for its deadline).
+            progress: Called with the step reached about once a second.
+        """
+        assert self.timing is not None
+        timing, period_ns = self.timing, self.period_ns
+        pacer = Pacer(period_ns, sleep_s=spin_once)
+        # the clock starts with the first command: as a drive is enabled once its controller
+        # runs, and so that the graph's warm-up (first publishes, first law updates: tens of
+        # ms) is not counted as missed deadlines
+        self.publish_state()
+        give_up_s = time.monotonic() + self.command_timeout_s
+        while int(self._command_step.max()) < 0 and not self.done.done():
+            if time.monotonic() > give_up_s:
+                self.finish(ERROR, f"no command for t = 0 within {self.command_timeout_s:g} s: "
+                                   "the real-time clock never started")
+                return
+            spin_once(0.001)
+        pacer.start()
+        # the pacer's grid index 0 is step anchor_k (0; after a pause, the step it paused at)
+        anchor_k = self.k
+        self._t0_ns = pacer.wait_next().deadline_ns
+        next_report_ns = self._t0_ns + TIMING_REPORT_PERIOD_NS
+        while not self.done.done():
+            wake = pacer.wait_next()
+            if self.done.done():
+                break  # a callback ended the run while the plant waited
+            if not self.active:  # deactivated: paused until active again, on a new grid
+                while not self.active and not self.done.done():
+                    spin_once(0.01)
+                pacer.start()
+                anchor_k = self.k
+                self._t0_ns = pacer.wait_next().deadline_ns - anchor_k * period_ns
+                continue
+            if wake.missed_cycles:
+                # late: the pacer did not wait, so no callback ran; without a turn of their
+                # own, the commands (and this process's controller) would never come
+                turn_end_ns = time.monotonic_ns() + period_ns // CALLBACK_SHARE_WHEN_LATE
+                spin_once(0.0)
+                while time.monotonic_ns() < turn_end_ns:
+                    spin_once(0.0)
+            cycle_start_ns = time.monotonic_ns()
+            target = min(anchor_k + wake.index, self.n_steps)
+            oldest = int(self._command_step.min())
+            age = self.k - oldest if oldest >= 0 else self.k + 1
+            command = self.assembler.values
+            guard = self._command_watchdog
+            if guard is not None and not guard.tripped and \
+                    guard.check(self.k * self.period_s, command, age * self.period_s):
+                self._engage_safe_action(guard.reason)
+            try:
+                while self.k < target:  # more than one step: cycles skipped, command held
+                    if guard is not None and guard.tripped:
+                        assert self._safe_action is not None
+                        self.plant.step(self._safe_action.command(self.k * self.period_s,
+                                                                  self.plant.measure()),
+                                        self.period_s)
+                    else:
+                        self.plant.step(self.pipeline.push(command), self.period_s)
+                    self.k += 1
+            except PkmError as error:
+                self.k += 1
+                self.publish_state()
+                self.finish(ERROR, f"t = {self.k * self.period_s:.6f} s: {error}")
+                break
+            self.publish_state()
+            now_ns = time.monotonic_ns()
+            timing.record_cycle(wake.latency_ns, now_ns - cycle_start_ns, age,
+                                wake.missed_cycles, cycle_start_ns)
+            if wake.missed_cycles and pacer.should_report_overrun(now_ns):
+                message = (f"t = {self.k * self.period_s:.6f} s: overrun, {wake.missed_cycles} "
+                           "cycles missed: skipped ahead, the held command integrated over them")
+                self.diagnostics.report(WARN, message, None, self.k * period_ns, log=False)
+                # not rclpy's logger: its first call looks up its caller's source (0.2 s)
+                print(f"[WARN] [plant]: {message}", file=sys.stderr, flush=True)
+            if now_ns >= next_report_ns:
+                next_report_ns += TIMING_REPORT_PERIOD_NS
+                self.diagnostics.report(OK, "timing", timing.diagnostics(),
+                                        self.k * period_ns, TIMING_STATUS)
+                if progress is not None:
+                    progress(self.k)
+            while self.at_step and self.k >= self.at_step[0][0]:
+                self.at_step.pop(0)[1]()
+            if self.k >= self.n_steps:
+                timing.lost(COMMAND_TOPIC, self.n_steps - self._answered_steps)
+                timing.record_pacing(pacer)
+                self.finish(OK, "done")
+
+    def _engage_safe_action(self, reason: str) -> None:
+        """The watchdog tripped: latch the safe action at the present encoder reading, and
+        say so once (on /diagnostics, recorded, and on stderr)."""
+        assert self._safe_action is not None
+        t_s = self.k * self.period_s
+        self._safe_action.reset(t_s, self.plant.measure())
+        kind = self._safe_action.config.kind
+        message = f"watchdog: {reason}; safe action {kind} to the end of the run"
+        self.diagnostics.report(WARN, message, {"safe_action": kind, "at_s": repr(t_s)},
+                                self.k * self.period_ns, SAFE_ACTION_STATUS, log=False)
+        print(f"[WARN] [plant]: {message}", file=sys.stderr, flush=True)
 
     def publish_state(self) -> None:
         """Publish encoder state, truth and (decimated) /clock, /joint_states and the markers
@@ -341,15 +547,19 @@ class PlantNode(ManagedNode):
             publisher.publish(writer.serialize(t_ns, position=truth.task_position))
         for event in self.plant.pop_events():
             self.diagnostics.report(WARN, f"t = {t_ns * 1e-9:.6f} s: {event}", None, t_ns)
-        if self.k % self.clock_every == 0 or self.k >= self.n_steps:
+        # decimated topics go out when k crosses a multiple of their decimation (in lockstep
+        # k is one; a real-time plant that skipped cycles can step over it)
+        last, k = self._published_k, self.k
+        self._published_k = k
+        if k // self.clock_every != last // self.clock_every or k >= self.n_steps:
             self.clock_pub.publish(self._clock_cdr.serialize(t_ns))
-        if self.joint_states_every and (self.k % self.joint_states_every == 0 or
-                                        self.k >= self.n_steps):
+        if self.joint_states_every and (k // self.joint_states_every !=
+                                        last // self.joint_states_every or k >= self.n_steps):
             position, velocity = self.plant.joint_coordinates()
             self._joint_states_pub.publish(self._joint_states_cdr.serialize(
                 t_ns, position, velocity))
-        if self._markers_pub is not None and (self.k % self.markers_every == 0 or
-                                              self.k >= self.n_steps):
+        if self._markers_pub is not None and (k // self.markers_every !=
+                                              last // self.markers_every or k >= self.n_steps):
             view = self.plant.mechanism_view()
             if view is not None:
                 self._markers_pub.publish(serialize_markers(t_ns, view))
@@ -364,6 +574,14 @@ class PlantNode(ManagedNode):
             "rejected_commands": str(self.rejected_commands),
             "max_loop_closure_gap_m": repr(float(self.plant.max_loop_closure_gap_m)),
             **({LOST_PARTICIPANT: self.lost_participant} if self.lost_participant else {}),
+            # real time: the steps a command answered (the others held an older one) and the
+            # timing statistics (wall-clock figures: a real-time bag is not reproducible)
+            **({"answered_steps": str(self._answered_steps),
+                "timing": json.dumps(self.timing.summary())} if self.timing else {}),
+            **({"safe_action_at_s": repr(self._command_watchdog.tripped_at_s),
+                "safe_action_reason": self._command_watchdog.reason}
+               if self._command_watchdog is not None and self._command_watchdog.tripped
+               else {}),
             **self.plant.summary(),
         }, self.k * self.period_ns)
         self.outcome = (level, message, time.perf_counter() - self._wall_start,
@@ -376,8 +594,9 @@ class PlantNode(ManagedNode):
         the last samples before the process exits."""
         if self.outcome is not None:
             level, message, wall, cpu = self.outcome
-            print(OUTCOME_TAG + json.dumps({"ok": level == OK, "message": message,
-                                            "steps": self.k, "wall_s": wall, "cpu_s": cpu}),
+            print(OUTCOME_TAG + json.dumps({
+                "ok": level == OK, "message": message, "steps": self.k, "wall_s": wall,
+                "cpu_s": cpu, "timing": None if self.timing is None else self.timing.summary()}),
                   flush=True)
         # A run that ended before it started (a refused publisher) may end before its readers
         # matched: the end status is TRANSIENT_LOCAL, so they still get it once they do. A run

@@ -145,7 +145,8 @@ class RecorderNode(ManagedNode):
         sensors = tuple(name for name, _ in force_sensor_frames(robot))
         switching = tuple(spec.name for spec in experiment.controller_specs() if spec.switches)
         for topic, msgtype in channels.recorded_topics(robot.command_kind, present, sensors,
-                                                       switching).items():
+                                                       switching,
+                                                       bool(experiment.faults)).items():
             if topic == topics.MARKERS and not with_markers:
                 continue
             profile = qos.DIAGNOSTICS if topic == topics.DIAGNOSTICS else qos.LOOP
@@ -244,17 +245,20 @@ class RecorderNode(ManagedNode):
                    for topic in (self.command_topic, self.forward_topic))
 
     def _check_commands_complete(self) -> None:
-        """A run that ended OK has a command for each of its steps: fewer in the bag means
-        the recorder missed some (a publisher it matched too late); more stampless commands
-        than states means a controller sent one that answered none."""
+        """A run that ended OK has a command for each of its steps (real time: for each step
+        a command answered): fewer in the bag means the recorder missed some (a publisher it
+        matched too late); more stampless commands than states means a controller sent one
+        that answered none."""
         values = getattr(self, "run_end_values", {})
         if not self._gate or not self.run_ended.done() or self.run_ended.result() != OK or \
                 "steps" not in values:
             return
         steps = int(values["steps"])
-        if self.command_stamps < steps:
+        # a real-time plant says how many steps a command answered: the others held one
+        answered = int(values.get("answered_steps", steps))
+        if self.command_stamps < answered:
             self._fail(f"{self.command_topic}: the bag holds commands for {self.command_stamps}"
-                       f" of the run's {steps} steps")
+                       f" of the run's {answered} answered steps")
         stampless = self.writer.distinct_stamps(self._topic_ids[self.forward_topic])
         if stampless > steps + 1:
             self._fail(f"{self.forward_topic}: {stampless} stampless commands for the run's "

@@ -60,7 +60,8 @@ class TrajectoryNode(ManagedNode):
                                        qos.LOOP, recording)
         self.task_pub = LoopPublisher(self, convert.JointTrajectory, topics.REFERENCE_TASK,
                                       qos.LOOP, recording)
-        self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.LOOP)
+        self.create_subscription(Clock, topics.CLOCK, self.on_clock,
+                                 qos.LATEST if experiment.timing == "realtime" else qos.LOOP)
         finish_with_plant(self, self.done)
         # Declared readers of the joint reference (controllers, a recorder): the first chunks
         # wait for them, so a VOLATILE reader (a user's node with default QoS) misses nothing.

@@ -105,3 +105,61 @@ def run_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None
                     print(f"{robot:<24}{layout:<19}{rate:>10.0f}{figures['steps_per_s']:>11.0f}"
                           f"{figures['real_time_factor']:>8.2f}  {notes}")
     return results
+
+
+def run_realtime_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None,
+                       layouts: tuple[str, ...] = ("composed", "processes"),
+                       only: tuple[str, ...] = (), cpu_load: int = 0) -> dict[str, Any]:
+    """Run every entry of config/bench.yaml (or those in ``only``) in real time in each layout
+    at its rates (the papers'); print and return the deadline statistics
+    ``{entry: {layout: {rate_hz: figures}}}``: miss rate, wake-up latency p50/p99/max,
+    command age, command arrivals too late and lost, and whether and when the watchdog
+    switched to the safe action. Wall-clock figures: they vary run to run."""
+    from pkm_ros.tools.cpu_load import cpu_load as busy
+    from pkm_ros.tools.graph import run_composed, run_processes
+    from pkm_ros.tools.ros_env import DomainLease
+
+    plan = load_yaml(config_dir() / "bench.yaml")
+    results: dict[str, Any] = {}
+    print(f"{'entry':<24}{'layout':<11}{'rate [Hz]':>10}{'miss %':>8}{'wake p50':>10}"
+          f"{'p99 [us]':>10}{'age':>6}{'late %':>8}{'lost %':>8}  outcome"
+          + (f" ({cpu_load} busy processes)" if cpu_load else ""))
+    with DomainLease(), busy(cpu_load):
+        for entry, spec in plan.items():
+            if only and entry not in only:
+                continue
+            base = load_experiment(spec["experiment"])
+            for rate in rates_hz or tuple(spec["rates_hz"]):
+                experiment = base.with_overrides(float(rate), duration_s, "realtime")
+                for layout in layouts:
+                    runner = run_composed if layout == "composed" else run_processes
+                    result = runner(experiment)
+                    figures = _realtime_figures(result, experiment.n_steps)
+                    results.setdefault(entry, {}).setdefault(layout, {})[str(int(rate))] = \
+                        figures
+                    print(f"{entry:<24}{layout:<11}{rate:>10.0f}"
+                          f"{figures['miss_percent']:>8.1f}{figures['wake_p50_us']:>10.0f}"
+                          f"{figures['wake_p99_us']:>10.0f}{figures['mean_command_age']:>6.1f}"
+                          f"{figures['too_late_percent']:>8.1f}{figures['lost_percent']:>8.1f}"
+                          f"  {figures['outcome']}")
+    return results
+
+
+def _realtime_figures(result: Any, n_steps: int) -> dict[str, Any]:
+    timing = result.timing or {}
+    nan = float("nan")
+    cycles = timing.get("cycles", 0)
+    command = timing.get("topics", {}).get("command", {})
+    received = command.get("received", 0)
+    outcome = "ok" if result.ok else result.message
+    return {
+        "miss_percent": 100.0 * timing["deadline_misses"] / cycles if cycles else nan,
+        "missed_cycles": timing.get("missed_cycles", 0),
+        "wake_p50_us": timing.get("wakeup_latency", {}).get("p50_us", nan),
+        "wake_p99_us": timing.get("wakeup_latency", {}).get("p99_us", nan),
+        "wake_max_us": timing.get("wakeup_latency", {}).get("max_us", nan),
+        "mean_command_age": timing.get("command_age_steps", {}).get("mean", nan),
+        "too_late_percent": 100.0 * command.get("too_late", 0) / received if received else nan,
+        "lost_percent": 100.0 * command.get("lost", 0) / n_steps,
+        "outcome": outcome,
+    }

@@ -7,6 +7,7 @@
     pkm path FILE.nc --experiment EXPERIMENT [--plot PATH] [--json PATH]
     pkm compare EXPERIMENT... [--layout composed|processes|core] [--json PATH] [--plot PATH]
     pkm bench [--json PATH] [--duration S] [--rates HZ...] [--only ENTRY...]
+              [--timing realtime [--cpu-load N]]
     pkm replay BAG [--rate R | --as-fast-as-possible] [--topics TOPIC...]
     pkm report BAG [--metrics-json PATH] [--plot PATH]
     pkm render BAG [--at S] [--out FILE.png]
@@ -54,7 +55,7 @@ if TYPE_CHECKING:
     from pkm_ros.core.experiment import Experiment
 
 # the flag of each experiment field a command overrides (its errors name the flag)
-FLAGS = {"rate_hz": "--rate", "duration_s": "--duration"}
+FLAGS = {"rate_hz": "--rate", "duration_s": "--duration", "timing": "--timing"}
 # Exit status when stdout was closed by its reader: 128 + SIGPIPE (13), what a shell reports
 # for a command killed by SIGPIPE, so ``set -o pipefail`` scripts see a cut pipe as usual.
 EXIT_STDOUT_CLOSED = 141
@@ -71,10 +72,11 @@ def _plot_file(value: str | None, option: str = "--plot") -> Path | None:
 
 
 def _overridden(experiment: Experiment, rate_hz: float | None = None,
-                duration_s: float | None = None) -> Experiment:
-    """``experiment.with_overrides``, its errors naming the flags (``--rate``, ``--duration``)."""
+                duration_s: float | None = None, timing: str | None = None) -> Experiment:
+    """``experiment.with_overrides``, its errors naming the flags (``--rate``, ``--duration``,
+    ``--timing``)."""
     try:
-        return experiment.with_overrides(rate_hz, duration_s)
+        return experiment.with_overrides(rate_hz, duration_s, timing)
     except InvalidValueError as error:
         flag = FLAGS.get(error.name or "")
         if flag is None:
@@ -83,14 +85,20 @@ def _overridden(experiment: Experiment, rate_hz: float | None = None,
 
 
 def _check_timing_flags(args: argparse.Namespace) -> None:
-    """``--rate`` and ``--duration``, by the rules the nodes apply to ``rate_hz`` and
-    ``duration_s`` (`check_rate_hz`, `check_duration_s`)."""
-    from pkm_ros.core.experiment import check_duration_s, check_rate_hz
+    """``--rate``, ``--duration``, ``--timing`` and ``--cpu-load``, by the rules the nodes
+    apply to ``rate_hz``, ``duration_s`` and ``timing`` (`check_rate_hz`, `check_duration_s`,
+    `check_timing`)."""
+    from pkm_ros.core.experiment import check_duration_s, check_rate_hz, check_timing
+    from pkm_ros.tools.cpu_load import check_cpu_load
 
     if getattr(args, "rate", None) is not None:
         named("--rate", check_rate_hz, args.rate)
     if getattr(args, "duration", None) is not None:
         named("--duration", check_duration_s, args.duration)
+    if getattr(args, "timing", None) is not None:
+        named("--timing", check_timing, args.timing)
+    if getattr(args, "cpu_load", None) is not None:
+        named("--cpu-load", check_cpu_load, args.cpu_load)
 
 
 @contextlib.contextmanager
@@ -106,8 +114,10 @@ def _output_folders(*paths: Path | None) -> Iterator[None]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from pkm_ros.core.experiment import load_experiment
-    from pkm_ros.tools.report import print_metrics
+    from pkm_ros.core.experiment import load_experiment, with_faults
+    from pkm_ros.core.faults import parse_fault_option
+    from pkm_ros.tools.cpu_load import cpu_load
+    from pkm_ros.tools.report import print_metrics, print_timing
     from pkm_ros.tools.run import execute
 
     metrics_json = _json_file(args.metrics_json, "--metrics-json")
@@ -117,20 +127,36 @@ def _run(args: argparse.Namespace) -> int:
         raise ConfigError("--bag: the core layout records no bag (use --layout composed or "
                           "processes to write one)")
     _check_timing_flags(args)
+    faults = tuple(parse_fault_option(text) for text in args.fault)
     experiment = load_experiment(args.experiment)
     with contextlib.ExitStack() as stack:
         if args.gcode:
             workdir = stack.enter_context(tempfile.TemporaryDirectory(prefix="pkm-gcode-"))
             experiment = _with_gcode(experiment, args.gcode, Path(workdir),
                                      keep_hold=args.duration is None)
-        experiment = _overridden(experiment, args.rate, args.duration)
+        experiment = _overridden(experiment, args.rate, args.duration, args.timing)
+        if args.fault:
+            workdir = stack.enter_context(tempfile.TemporaryDirectory(prefix="pkm-faults-"))
+            experiment = with_faults(experiment, faults, Path(workdir))
+        if args.cpu_load:
+            stack.enter_context(cpu_load(args.cpu_load))
         done = execute(experiment, args.layout, bag, args.storage, args.compression,
                        tuple(args.external_controller))
     external = ", ".join(args.external_controller)
     driver = f"driven by {external}" if external else experiment.scheme
     print(f"{experiment.name}: {done.run.robot.name}, {driver}, "
-          f"{experiment.rate_hz:g} Hz, {args.layout} layout, {done.steps} steps in "
-          f"{done.wall_s:.3f} s wall (real-time factor {done.real_time_factor:.2f})")
+          f"{experiment.rate_hz:g} Hz, {args.layout} layout, {experiment.timing}, {done.steps} "
+          f"steps in {done.wall_s:.3f} s wall (real-time factor {done.real_time_factor:.2f})"
+          + (f", {args.cpu_load} busy processes beside it" if args.cpu_load else ""))
+    for fault in experiment.faults:
+        print(f"fault: {fault.describe()} (seed {experiment.fault_seed})")
+    if "fault_events" in done.record.status:
+        print(f"faults acted on {done.record.status['fault_events']} receiver steps")
+    if done.timing is not None:
+        print_timing(done.timing)
+    if "safe_action_at_s" in done.record.status:
+        print(f"safe action from t = {float(done.record.status['safe_action_at_s']):.6f} s to "
+              f"the end: {done.record.status['safe_action_reason']}")
     if done.bag is not None:
         print(f"bag: {done.bag}")
     if not done.ok:
@@ -140,7 +166,8 @@ def _run(args: argparse.Namespace) -> int:
     make_parents([metrics_json, plot])
     print_metrics(experiment, done.run.trajectory, done.record, metrics_json, plot, "the run",
                   paper_withheld=f"driven by {external}, not the experiment's "
-                                 f"{experiment.scheme}" if external else None)
+                                 f"{experiment.scheme}" if external else None,
+                  timing=done.timing)
     return 0
 
 
@@ -226,31 +253,44 @@ def _path(args: argparse.Namespace) -> int:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from pkm_ros.core.experiment import load_experiment
+    from pkm_ros.core.experiment import check_timing, load_experiment
     from pkm_ros.tools.compare import compare
 
     json_path = _json_file(args.json, "--json")
     plot = _plot_file(args.plot)
     _check_timing_flags(args)
+    for timing in args.timings:
+        named("--timings", check_timing, timing)
+    if "realtime" in args.timings and args.layout == "core":
+        raise ConfigError("--timings realtime: the core layout has no wall clock to keep (use "
+                          "--layout composed or processes)")
     for name in args.experiments:  # every file checked before the first run
         _overridden(load_experiment(name), duration_s=args.duration)
     with _output_folders(json_path, plot):
-        compare(args.experiments, args.layout, json_path, plot, args.duration)
+        compare(args.experiments, args.layout, json_path, plot, args.duration,
+                tuple(dict.fromkeys(args.timings)))
     return 0
 
 
 def _bench(args: argparse.Namespace) -> int:
     from pkm_ros.core.experiment import check_rate_hz
-    from pkm_ros.tools.bench import run_bench
+    from pkm_ros.tools.bench import run_bench, run_realtime_bench
 
     json_path = _json_file(args.json, "--json")
     _check_timing_flags(args)
     for rate in args.rates or ():
         named("--rates", check_rate_hz, rate)
+    if args.cpu_load and args.timing != "realtime":
+        raise ConfigError("--cpu-load: measures real-time figures (add --timing realtime)")
     with _output_folders(json_path):
-        results = run_bench(duration_s=args.duration,
-                            rates_hz=tuple(args.rates) if args.rates else None,
-                            only=tuple(args.only))
+        if args.timing == "realtime":
+            results = run_realtime_bench(duration_s=args.duration,
+                                         rates_hz=tuple(args.rates) if args.rates else None,
+                                         only=tuple(args.only), cpu_load=args.cpu_load or 0)
+        else:
+            results = run_bench(duration_s=args.duration,
+                                rates_hz=tuple(args.rates) if args.rates else None,
+                                only=tuple(args.only))
         if json_path is not None:
             json_path.write_text(json.dumps(results, indent=2) + "\n")
     return 0
@@ -346,6 +386,17 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--rate", type=float, help="control rate [Hz], at most 1e5 (default: the "
                                                 "experiment's)")
     run.add_argument("--duration", type=float, help="simulated time [s]")
+    run.add_argument("--timing", choices=None, metavar="lockstep|realtime",
+                     help="lockstep (the plant waits for every command; the default of every "
+                          "shipped experiment) or realtime (the plant is paced by the wall "
+                          "clock and holds the latest command)")
+    run.add_argument("--fault", metavar="SPEC", action="append", default=[],
+                     help="inject a fault, after the experiment's own (repeatable): "
+                          "drop:TOPIC:p=P[@AT_S[+DURATION_S]], delay:TOPIC:steps=N[@...], "
+                          "freeze[:NODE]:ms=T[@AT_S], kill:NODE[@AT_S] (TOPIC: command or "
+                          "state; kill is real time only)")
+    run.add_argument("--cpu-load", type=int, metavar="N",
+                     help="N busy processes beside the run (how timing degrades under load)")
     run.add_argument("--bag", help="bag directory to write (default: runs/<name>-<time>/bag)")
     run.add_argument("--storage", choices=BAG_STORAGES, default="mcap")
     run.add_argument("--compression", choices=BAG_COMPRESSIONS, default="none")
@@ -385,6 +436,10 @@ def build_parser() -> argparse.ArgumentParser:
     comparison.add_argument("--layout", choices=("composed", "processes", "core"),
                             default="composed")
     comparison.add_argument("--duration", type=float, help="simulated time of each run [s]")
+    comparison.add_argument("--timings", nargs="+", default=[], metavar="MODE",
+                            help="run each experiment in each timing mode, side by side (e.g. "
+                                 "--timings lockstep realtime: what real time costs in "
+                                 "tracking)")
     comparison.add_argument("--json", help="write {experiment: metrics} as JSON here")
     comparison.add_argument("--plot", help="write the comparison figure here (any format "
                                            "matplotlib writes)")
@@ -395,6 +450,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--rates", type=float, nargs="+",
                        help="control rates [Hz] (default: each entry's, config/bench.yaml)")
     bench.add_argument("--only", nargs="+", default=[], help="entries of config/bench.yaml")
+    bench.add_argument("--timing", metavar="lockstep|realtime",
+                       help="realtime: each entry paced by the wall clock in the composed and "
+                            "processes layouts, with its deadline statistics")
+    bench.add_argument("--cpu-load", type=int, metavar="N",
+                       help="N busy processes beside each real-time run")
     bench.set_defaults(handler=_bench)
     _add_bag_commands(sub)
     reproduce = sub.add_parser("reproduce", help="run every seed's experiments, decide each "

@@ -25,7 +25,7 @@ from rclpy.parameter import Parameter
 
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.experiment import Experiment
-from pkm_ros.nodes.common import EXIT_RUN_FAILED, close_nodes, ros_context
+from pkm_ros.nodes.common import EXIT_RUN_FAILED, close_nodes, ros_context, spin_until_done
 from pkm_ros.nodes.lifecycle import LifecycleDriver
 from pkm_ros.nodes.markers import MARKERS_RATE_HZ
 from pkm_ros.nodes.plant_node import OUTCOME_TAG
@@ -49,6 +49,8 @@ class GraphResult:
         steps: Control steps completed.
         cpu_s: CPU time of the plant's process over the same span [s] (in the composed
             layout: of every node); nan where unknown.
+        timing: A real-time run's statistics (`pkm_ros.core.timing.TimingStats.summary`);
+            None in lockstep.
     """
 
     ok: bool
@@ -56,6 +58,7 @@ class GraphResult:
     wall_s: float
     steps: int
     cpu_s: float = float("nan")
+    timing: dict[str, Any] | None = None
 
 
 def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mcap",
@@ -74,7 +77,7 @@ def node_parameters(experiment: Experiment, bag: Path | None, storage: str = "mc
     publishes /pkm/markers, and the recorder records them, at MARKERS_RATE_HZ."""
     assert experiment.source is not None
     common = {"experiment": str(experiment.source.resolve()), "rate_hz": experiment.rate_hz,
-              "duration_s": experiment.duration_s}
+              "duration_s": experiment.duration_s, "timing": experiment.timing}
     specs = () if external_controllers else experiment.controller_specs()
     n_controllers = len(external_controllers) or len(specs)
     recorder = 1 if bag else 0
@@ -156,21 +159,24 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
                 node = next(n for n in nodes if n.get_name() == name)
                 raise getattr(node, "configure_error", None) or ConfigError(
                     f"{name}: {transition} failed")
-            deadline = time.monotonic() + timeout_s
-            while not plant.done.done() and time.monotonic() < deadline:
-                executor.spin_until_future_complete(plant.done, timeout_sec=1.0)
-                if progress is not None:
-                    progress(plant.k)
+            for fault in experiment.faults:  # kill: the node leaves the executor, silent
+                victim = next(n for n in nodes if n.get_name() == fault.node)
+                plant.at_step.append((fault.window_steps(experiment.period_ns)[0],
+                                      lambda victim=victim: executor.remove_node(victim)))
+            plant.at_step.sort(key=lambda entry: entry[0])
+            spin_until_done(executor, plant, context.ok, timeout_s, progress)
             if recorder is not None:
                 executor.spin_until_future_complete(recorder.done, timeout_sec=30.0)
             if plant.outcome is None:
                 return GraphResult(False, f"timed out after {timeout_s:g} s", timeout_s,
                                    plant.k)
             level, message, wall, cpu = plant.outcome
+            timing = None if plant.timing is None else plant.timing.summary()
             if recorder is not None and recorder.errors:
                 return GraphResult(False, "recorder: " + "; ".join(recorder.errors), wall,
-                                   plant.k, cpu)
-            return GraphResult(level == DiagnosticStatus.OK, message, wall, plant.k, cpu)
+                                   plant.k, cpu, timing)
+            return GraphResult(level == DiagnosticStatus.OK, message, wall, plant.k, cpu,
+                               timing)
         finally:
             close_nodes(nodes)
 
@@ -194,6 +200,11 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
             instead of the experiment's (they are not started here).
         node_overrides: Node name -> parameters set on top of `node_parameters`'.
     """
+    if any(fault.kind == "kill" for fault in experiment.faults):
+        # its supervisor ends a run on a dead node (a lost participant), and the plant's
+        # real-time loop would have to learn the kill time from another process
+        raise ConfigError("kill faults run in the composed layout only (in the processes "
+                          "layout they are not built)")
     params = node_parameters(experiment, bag, storage, compression,
                              external_controllers=external_controllers)
     for name, values in (node_overrides or {}).items():
@@ -245,7 +256,7 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
         if not outcome:
             return GraphResult(False, "the plant exited without a final status", float("nan"), -1)
         return GraphResult(outcome["ok"], outcome["message"], outcome["wall_s"], outcome["steps"],
-                           outcome.get("cpu_s", float("nan")))
+                           outcome.get("cpu_s", float("nan")), outcome.get("timing"))
     finally:
         _stop(processes.values())
         files.close()

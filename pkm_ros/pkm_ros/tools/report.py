@@ -109,7 +109,8 @@ def coverage_lines(result: WindowMetrics, kind: str, what: str = "the bag") -> l
 
 def print_metrics(experiment: Experiment, trajectory: ReferenceTrajectory, record: RunRecord,
                   metrics_json: Path | None, plot: Path | None, what: str,
-                  paper_withheld: str | None = None) -> None:
+                  paper_withheld: str | None = None,
+                  timing: dict[str, Any] | None = None) -> None:
     """Print the run's metrics (beside the paper's for a complete run; for a partial one, the
     window it covers and why the missing metrics are missing); write the JSON and figure.
 
@@ -117,6 +118,8 @@ def print_metrics(experiment: Experiment, trajectory: ReferenceTrajectory, recor
         what: What the record is, for the partial notice ("the bag", "the run").
         paper_withheld: Why the paper's figures do not apply to this run (not the
             experiment's own controller); None: they apply.
+        timing: A real-time run's statistics, written to the JSON as its ``timing``
+            section.
     """
     from pkm_ros.core.metrics import experiment_plot, metric_set, window_metrics
 
@@ -145,6 +148,8 @@ def print_metrics(experiment: Experiment, trajectory: ReferenceTrajectory, recor
     else:
         print(metrics_table(f"{experiment.name} (no paper figures for this experiment)",
                             metrics, None))
+    if timing is not None:
+        metrics = {**metrics, "timing": timing}
     if metrics_json is not None:
         Path(metrics_json).write_text(json.dumps(metrics, indent=2) + "\n")
     if plot is not None:
@@ -320,3 +325,50 @@ def report(bag: Path, metrics_json: Path | None = None, plot: Path | None = None
         print(f"pkm: the recorded run stopped: {record.status.get('message', 'no message')}")
     print_metrics(experiment, trajectory, record, metrics_json, plot, "the bag", paper_withheld)
     return 1 if level not in (None, "OK") or recording_errors else 0
+
+
+def timing_figures(timing: dict[str, Any]) -> dict[str, Any]:
+    """The headline figures of a real-time run's statistics (`TimingStats.summary`), flat:
+    what `pkm compare` sets beside the tracking metrics."""
+    command = timing.get("topics", {}).get("command", {})
+    return {"miss_rate": timing["miss_rate"], "missed_cycles": timing["missed_cycles"],
+            "wakeup_latency_p99_us": timing["wakeup_latency"]["p99_us"],
+            "execution_time_p99_us": timing["execution_time"]["p99_us"],
+            "command_age_mean_steps": timing["command_age_steps"]["mean"],
+            "command_age_max_steps": timing["command_age_steps"]["max"],
+            "commands_late": command.get("late"), "commands_too_late": command.get("too_late"),
+            "commands_lost": command.get("lost")}
+
+
+def timing_lines(timing: dict[str, Any]) -> list[str]:
+    """A real-time run's statistics (`TimingStats.summary`) in a few lines."""
+    def figure(value: Any) -> str:
+        return "-" if value is None else f"{value:.3g}" if isinstance(value, float) else \
+            str(value)
+
+    wake, execution = timing["wakeup_latency"], timing["execution_time"]
+    age, pacing = timing["command_age_steps"], timing["pacing"]
+    rate = timing["miss_rate"]
+    lines = [f"timing (realtime, {timing['rate_hz']:g} Hz): {timing['cycles']} cycles, "
+             f"{timing['deadline_misses']} deadline misses ("
+             f"{'-' if rate is None else f'{100 * rate:.3g} %'}), {timing['missed_cycles']} "
+             "missed cycles (skipped ahead, the held command integrated over them)",
+             f"  wake-up latency [us]: p50 {figure(wake['p50_us'])}, p99 {figure(wake['p99_us'])}, "
+             f"max {figure(wake['max_us'])}; cycle execution [us]: mean "
+             f"{figure(execution['mean_us'])}, p99 {figure(execution['p99_us'])}, max "
+             f"{figure(execution['max_us'])}",
+             f"  command age [steps]: mean {figure(age['mean'])}, max {figure(age['max'])}"]
+    for topic, arrivals in timing["topics"].items():
+        latency = arrivals["latency"]
+        lines.append(f"  {topic} arrivals: {arrivals['received']} received, {arrivals['late']} "
+                     f"late (> 20 % of the period), {arrivals['too_late']} too late (> one "
+                     f"period), {arrivals['lost']} lost; latency from the state's deadline "
+                     f"[us]: p50 {figure(latency['p50_us'])}, p99 {figure(latency['p99_us'])}")
+    lines.append(f"  pacing: {pacing['cpu_s']:.3g} s of CPU over {pacing['wall_s']:.3g} s of "
+                 "waiting for deadlines (the callbacks run in the waits included)")
+    return lines
+
+
+def print_timing(timing: dict[str, Any]) -> None:
+    """Print `timing_lines`."""
+    print("\n".join(timing_lines(timing)))

@@ -8,6 +8,7 @@ import datetime
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from pkm_ros.core.config import check_new_directory, named, node_name
 from pkm_ros.core.errors import ConfigError, PkmError
@@ -32,6 +33,8 @@ class Execution:
         wall_s: Wall time of the lockstep loop [s].
         bag: The bag directory, None for the core layout.
         period_s: Control period [s].
+        timing: A real-time run's statistics (`pkm_ros.core.timing.TimingStats.summary`);
+            None in lockstep.
     """
 
     run: RunObjects
@@ -42,6 +45,7 @@ class Execution:
     wall_s: float
     bag: Path | None
     period_s: float
+    timing: dict[str, Any] | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -75,6 +79,12 @@ def execute(experiment: Experiment, layout: str = "composed", bag: Path | None =
     if layout == "core" and bag is not None:
         raise ConfigError("--bag: the core layout records no bag (use --layout composed or "
                           "processes to write one)")
+    if layout == "core" and experiment.timing == "realtime":
+        raise ConfigError("--timing realtime: the core layout has no wall clock to keep (use "
+                          "--layout composed or processes)")
+    if layout == "processes" and any(fault.kind == "kill" for fault in experiment.faults):
+        raise ConfigError("--fault kill: runs in the composed layout only (in the processes "
+                          "layout it is not built)")
     if layout == "core" and external_controllers:
         raise ConfigError("--external-controller: the core layout runs no ROS graph (use "
                           "--layout composed or processes)")
@@ -112,4 +122,4 @@ def execute(experiment: Experiment, layout: str = "composed", bag: Path | None =
     progress.close()
     record = read_record(bag, run.robot.task_names, run.robot.command_kind)
     return Execution(run, record, result.ok, result.message, result.steps, result.wall_s, bag,
-                     experiment.period_s)
+                     experiment.period_s, result.timing)

@@ -195,6 +195,15 @@ def test_kill_is_read_but_refused_in_lockstep() -> None:
     check_timing([kill], "realtime")
 
 
+def test_receiver_faults_are_refused_in_real_time() -> None:
+    """A drop, delay or freeze in real time is refused, naming where it came from: only the
+    kill is built there."""
+    for text in ("drop:command:p=0.1", "delay:state:steps=2", "freeze:ms=1"):
+        with pytest.raises(ConfigError, match=rf"^--fault {text}: \w+ faults act in lockstep "
+                                              r"timing only"):
+            check_timing([parse_fault_option(text)], "realtime")
+
+
 def test_check_windows_refuses_faults_the_run_cannot_hold() -> None:
     """With the run's duration and period: a start after a shortened run, a window between
     two stamps, a delay as long as the run are refused; a window holding one stamp is not."""

@@ -1,0 +1,103 @@
+"""The receivers of one run's faults (`pkm_ros.core.faults`), as the loop applies them in
+lockstep: the plant's per controller on the commands, each controller's on its encoder state.
+
+The core loop and the nodes use these same objects at the same points (the plant: on the
+assembled command, ahead of the CommandPipeline; a controller: on the state it got, ahead
+of its law), so a run with faults stays bit-identical across layouts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from pkm_ros.core.experiment import Experiment
+from pkm_ros.core.faults import FaultEvent, ReceiverFaults
+from pkm_ros.core.types import Measurement
+
+
+class CommandFaults:
+    """The plant's receivers of the command topic, one per controller that has faults.
+
+    Attributes:
+        events: Every fault that acted, in step order (all controllers).
+    """
+
+    def __init__(self, experiment: Experiment, actuator_names: Sequence[str]) -> None:
+        """Args:
+            experiment: The run (its faults, seed, controllers and rate).
+            actuator_names: The robot's actuators, in command order.
+        """
+        self._receivers: list[tuple[np.ndarray, ReceiverFaults]] = []
+        for spec in experiment.controller_specs():
+            names = spec.actuators or tuple(actuator_names)
+            receiver = ReceiverFaults.for_receiver(
+                experiment.faults, "command", spec.name, experiment.period_ns,
+                experiment.fault_seed, len(names))
+            if receiver.fault_indices:
+                indices = np.array([list(actuator_names).index(n) for n in names], dtype=int)
+                self._receivers.append((indices, receiver))
+        self.events: list[FaultEvent] = []
+
+    def __bool__(self) -> bool:
+        return bool(self._receivers)
+
+    def apply(self, k: int, command: np.ndarray) -> list[FaultEvent]:
+        """Replace, in place, each faulty controller's part of step k's ``command`` by what
+        the plant uses instead (held or delayed); return the events of step k."""
+        acted = []
+        for indices, receiver in self._receivers:
+            command[indices] = receiver.apply(k, command[indices])
+            if receiver.last_event is not None:
+                acted.append(receiver.last_event)
+        self.events += acted
+        return acted
+
+
+class StateFaults:
+    """One controller's receiver of the encoder state (position, and velocity and current
+    where the drives report them, under one decision per step).
+
+    Built at the first state, whose reading is the value held before any: a controller that
+    misses its first states computes from the start pose, not from zeros.
+    """
+
+    def __init__(self, experiment: Experiment, node: str) -> None:
+        """Args:
+            experiment: The run.
+            node: The controller's name.
+        """
+        self._experiment, self._node = experiment, node
+        self._receiver: ReceiverFaults | None = None
+        self.active = any(spec.receiver_topic == "state" and spec.node in (None, node)
+                          for spec in experiment.faults)
+        self.events: list[FaultEvent] = []
+        self.last_event: FaultEvent | None = None
+
+    def apply(self, k: int, measurement: Measurement) -> Measurement:
+        """The measurement the controller uses at step k given the one it got (the same
+        object when no fault acts, else a new one)."""
+        if not self.active:
+            return measurement
+        fields = [measurement.position, measurement.velocity, measurement.current]
+        present = [f for f in fields if f is not None]
+        packed = np.concatenate(present)
+        if self._receiver is None:
+            e = self._experiment
+            self._receiver = ReceiverFaults.for_receiver(
+                e.faults, "state", self._node, e.period_ns, e.fault_seed, packed.size, packed)
+        used = self._receiver.apply(k, packed)
+        self.last_event = self._receiver.last_event
+        if self.last_event is None:
+            return measurement
+        self.events.append(self.last_event)
+        parts, start = [], 0
+        for f in fields:
+            if f is None:
+                parts.append(None)
+            else:
+                parts.append(used[start:start + f.size])
+                start += f.size
+        return Measurement(position=parts[0], velocity=parts[1], current=parts[2],
+                           wrench=measurement.wrench)

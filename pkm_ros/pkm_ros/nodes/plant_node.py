@@ -282,7 +282,8 @@ class PlantNode(ManagedNode):
                 self._cpu_start = time.process_time()
                 self.diagnostics.report(OK, "started", {
                     "steps": str(self.n_steps), "contract_version": CONTRACT_VERSION,
-                    "timing": "realtime" if self.realtime else "lockstep"})
+                    # (said in real time only: a lockstep bag keeps its bytes)
+                    **({"timing": "realtime"} if self.realtime else {})})
                 if self.paced is not None:
                     self.paced.set_result(True)
                 else:

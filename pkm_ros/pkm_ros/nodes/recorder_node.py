@@ -257,8 +257,9 @@ class RecorderNode(ManagedNode):
         # a real-time plant says how many steps a command answered: the others held one
         answered = int(values.get("answered_steps", steps))
         if self.command_stamps < answered:
+            which = "answered steps" if "answered_steps" in values else "steps"
             self._fail(f"{self.command_topic}: the bag holds commands for {self.command_stamps}"
-                       f" of the run's {answered} answered steps")
+                       f" of the run's {answered} {which}")
         stampless = self.writer.distinct_stamps(self._topic_ids[self.forward_topic])
         if stampless > steps + 1:
             self._fail(f"{self.forward_topic}: {stampless} stampless commands for the run's "

@@ -144,9 +144,10 @@ def _run(args: argparse.Namespace) -> int:
                        tuple(args.external_controller))
     external = ", ".join(args.external_controller)
     driver = f"driven by {external}" if external else experiment.scheme
+    timing = "real time, " if experiment.timing == "realtime" else ""
     print(f"{experiment.name}: {done.run.robot.name}, {driver}, "
-          f"{experiment.rate_hz:g} Hz, {args.layout} layout, {experiment.timing}, {done.steps} "
-          f"steps in {done.wall_s:.3f} s wall (real-time factor {done.real_time_factor:.2f})"
+          f"{experiment.rate_hz:g} Hz, {args.layout} layout, {timing}{done.steps} steps in "
+          f"{done.wall_s:.3f} s wall (real-time factor {done.real_time_factor:.2f})"
           + (f", {args.cpu_load} busy processes beside it" if args.cpu_load else ""))
     for fault in experiment.faults:
         print(f"fault: {fault.describe()} (seed {experiment.fault_seed})")

@@ -160,6 +160,8 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
                 raise getattr(node, "configure_error", None) or ConfigError(
                     f"{name}: {transition} failed")
             for fault in experiment.faults:  # kill: the node leaves the executor, silent
+                if fault.kind != "kill":
+                    continue
                 victim = next(n for n in nodes if n.get_name() == fault.node)
                 plant.at_step.append((fault.window_steps(experiment.period_ns)[0],
                                       lambda victim=victim: executor.remove_node(victim)))

@@ -4,6 +4,7 @@ realtime` measures them); these check the mechanism and the consistency of the c
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -12,15 +13,15 @@ import pytest
 from pkm_ros.bags.reader import read_record
 from pkm_ros.core.experiment import load_experiment
 from pkm_ros.core.faults import parse_fault_option
+from pkm_ros.core.robots import load_robot
 from pkm_ros.tools.graph import run_composed, run_processes
 
 
 def realtime(name: str, rate_hz: float, duration_s: float, *faults: str):
+    """The experiment in real time at ``rate_hz`` for ``duration_s``, with ``--fault``s."""
     experiment = load_experiment(name).with_overrides(rate_hz, duration_s, "realtime")
     if not faults:
         return experiment
-    from dataclasses import replace
-
     done = replace(experiment, faults=tuple(parse_fault_option(f) for f in faults))
     done.check_faults()
     return done
@@ -49,21 +50,55 @@ def test_a_realtime_run_keeps_to_the_wall_clock_and_counts_every_cycle(ros_domai
     assert command["late"] + command["too_late"] <= command["received"]
 
 
-def test_a_killed_controller_leaves_the_planar_stage_held(ros_domain: int,
-                                                          tmp_path: Path) -> None:
-    """The controller killed at 0.2 s of a 0.4 s real-time run at 1 kHz: the plant's
+@pytest.mark.parametrize("runner", [run_composed, run_processes])
+def test_a_killed_controller_leaves_the_planar_stage_held(ros_domain: int, tmp_path: Path,
+                                                          runner) -> None:
+    """The controller killed at 0.2 s of a 0.4 s real-time run at 1 kHz (in one process:
+    removed from the executor; in its own: SIGKILL), in either layout: the plant's
     watchdog (the robot's 5 ms) trips on a stale command no later than the kill plus its
     timeout (earlier where this machine's loop already let a command go stale), the safe
     action holds both sliders within 0.5 mm of where they were at the trip, no end stop is
     hit, the run ends OK and the bag says when and why."""
     experiment = realtime("planar_p2p_computed_torque", 1000.0, 0.4, "kill:controller@0.2")
-    result = run_composed(experiment, tmp_path / "bag")
+    result = runner(experiment, tmp_path / "bag")
     assert result.ok, result.message
     record = read_record(tmp_path / "bag", ("x", "y"), "effort")
     at_s = float(record.status["safe_action_at_s"])
     assert at_s <= 0.2 + 0.005 + 2e-3, record.status["safe_action_reason"]
     assert "stale command" in record.status["safe_action_reason"]
-    trip = round(at_s * 1000)
+    # (a real-time bag holds the states the plant published: not those of skipped cycles)
+    trip = int(np.searchsorted(record.t_s, at_s - 1e-9))
+    assert trip < len(record.t_s) - 10
     held = record.truth_q[trip:] - record.truth_q[trip]
     assert np.max(np.abs(held)) < 5e-4
     assert result.timing is not None and result.timing["topics"]["command"]["lost"] >= 200
+
+
+@pytest.mark.parametrize("runner", [run_composed, run_processes])
+@pytest.mark.parametrize("name, rate_hz", [("veloce_p2p_pd", 10000.0),
+                                           ("stewart_sine_cascade", 10000.0),
+                                           ("arrow_pyramid_pidff_pass", 5000.0),
+                                           ("h4_sphere_circle_id", 1000.0)])
+def test_every_robot_is_held_when_its_controller_dies(ros_domain: int, tmp_path: Path,
+                                                      name: str, rate_hz: float,
+                                                      runner) -> None:
+    """Each robot's default experiment at its paper's rate, in real time, with its (first)
+    controller killed at 0.1 s of 0.2 s: the watchdog trips no later than the kill plus its
+    timeout (at these rates this machine's loop lets a command go stale within the first
+    milliseconds, so it trips earlier), no end stop is hit, and the safe action keeps every
+    task coordinate within 0.5 mm (or 0.5 mrad) of where it was at the trip: VELOCE held
+    against gravity, the Stewart braked by its short-circuited motors, ARROW and H-4 held."""
+    base = load_experiment(name)
+    victim = base.controller_specs()[0].name
+    experiment = realtime(name, rate_hz, 0.2, f"kill:{victim}@0.1")
+    result = runner(experiment, tmp_path / "bag")
+    assert result.ok, result.message
+    robot = load_robot(experiment.robot)
+    record = read_record(tmp_path / "bag", robot.task_names, robot.command_kind)
+    at_s = float(record.status["safe_action_at_s"])
+    timeout_s = robot.safe_action.watchdog_timeout_s
+    assert at_s <= 0.1 + timeout_s + 2.0 / rate_hz, record.status["safe_action_reason"]
+    trip = int(np.searchsorted(record.t_s, at_s - 1e-9))
+    assert trip < len(record.t_s) - 1
+    moved = np.abs(record.truth_X[trip:] - record.truth_X[trip])
+    assert np.max(moved) < 5e-4, dict(zip(robot.task_names, moved.max(axis=0)))

@@ -18,8 +18,6 @@ BASE = "planar_p2p_computed_torque"
     (["--fault", "kill:controller@0.05"], "kill is a real-time fault"),
     (["--fault", "drop:command:p=0.1", "--timing", "realtime"],
      "drop faults act in lockstep timing only"),
-    (["--fault", "kill:controller@0.05", "--timing", "realtime", "--layout", "processes"],
-     "--fault kill: runs in the composed layout only"),
     (["--fault", "kill:recorder@0.05", "--timing", "realtime"], "no node named 'recorder'"),
     (["--fault", "drop:comand:p=0.1"], "topic: expected one of command, state"),
     (["--fault", "delay:state:steps=3@0.3"], "is not before the end of the run"),

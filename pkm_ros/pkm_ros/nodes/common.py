@@ -6,10 +6,11 @@ import contextlib
 import faulthandler
 import math
 import os
+import signal
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping
-from typing import Any, Protocol
+from typing import Any, NoReturn, Protocol
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -304,6 +305,32 @@ def spin_until_done(executor: Any, node: Any, ok: Callable[[], bool],
             progress(node.k)
 
 
+class _Process:
+    """Whether this process runs one node of its own (`spin_node`: ``ros2 run``, the
+    processes layout) rather than several (the composed layout, a test's executor)."""
+
+    own = False
+
+
+def kill_time_ns(experiment: Experiment, node_name: str) -> int | None:
+    """When a kill fault ends ``node_name`` [ns of sim time], if the node runs in a process
+    of its own; None without such a fault, or in a shared process (there the composed
+    runner removes the node from its executor instead)."""
+    if not _Process.own:
+        return None
+    times = [fault.window_ns()[0] for fault in experiment.faults
+             if fault.kind == "kill" and fault.node == node_name]
+    return min(times) if times else None
+
+
+def die_of_kill(node_name: str, t_ns: int) -> NoReturn:
+    """End this process as a crash does (SIGKILL: no cleanup, no goodbye on any topic)."""
+    print(f"{node_name}: killed by a fault at t = {t_ns * 1e-9:.6f} s", file=sys.stderr,
+          flush=True)
+    os.kill(os.getpid(), signal.SIGKILL)
+    raise AssertionError("unreachable: SIGKILL cannot be caught")
+
+
 def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create a node and spin it until it reports done or the process is interrupted.
 
@@ -318,6 +345,7 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int
     rclpy.init(args=args)
     node = None
     executor = None
+    _Process.own = True
     try:
         node = factory()
         executor = EventsExecutor()

@@ -37,8 +37,10 @@ from pkm_ros.nodes.common import (
     LoopPublisher,
     Recording,
     declare_experiment,
+    die_of_kill,
     end_when_plant_gone,
     finish_with_plant,
+    kill_time_ns,
     spin_node,
 )
 from pkm_ros.nodes.lifecycle import ManagedNode
@@ -120,6 +122,7 @@ class ControllerNode(ManagedNode):
         # lockstep faults on the encoder state, applied here ahead of the law as the core
         # loop does; what acted goes out on /pkm/faults (and into the bag)
         self._state_faults = StateFaults(experiment, spec.name)
+        self._kill_at_ns = kill_time_ns(experiment, spec.name)
         self._faults_pub = LoopPublisher(self, Header, topics.FAULTS, qos.LOOP, recording) \
             if self._state_faults.active else None
         self.command_pub = LoopPublisher(self, convert.JointState,
@@ -226,6 +229,8 @@ class ControllerNode(ManagedNode):
     def on_state(self, msg: convert.JointState) -> None:
         """Queue the state; answer a re-published one from the cached command."""
         t_ns = convert.stamp_ns(msg.header.stamp)
+        if self._kill_at_ns is not None and t_ns >= self._kill_at_ns:
+            die_of_kill(self.get_name(), t_ns)
         if t_ns == self._answered_ns:
             self.command_pub.publish(self._command_data)
             return

@@ -251,9 +251,18 @@ class PlantNode(ManagedNode):
 
     def on_gone(self, name: str, why: str) -> None:
         """A participant's process is gone: end the run with an error naming it (before
-        configure, there is no run to report: the node is done)."""
+        configure, there is no run to report: the node is done). A real-time plant with a
+        watchdog runs on: the dead node's commands go stale and the safe action takes over,
+        as on a real control PC."""
         if not self.done.done():
             self.lost_participant = name
+            if self.started and self._command_watchdog is not None:
+                message = (f"t = {self.k * self.period_s:.6f} s: {name} {why}; the plant runs "
+                           "on under its command watchdog")
+                self.diagnostics.report(WARN, message, None, self.k * self.period_ns,
+                                        log=False)
+                print(f"[WARN] [plant]: {message}", file=sys.stderr, flush=True)
+                return
             if not self.configured:
                 self.get_logger().error(f"{name} {why} before the plant was configured")
                 self.done.set_result(ERROR)
@@ -448,6 +457,8 @@ class PlantNode(ManagedNode):
         # the pacer's grid index 0 is step anchor_k (0; after a pause, the step it paused at)
         anchor_k = self.k
         self._t0_ns = pacer.wait_next().deadline_ns
+        # the run's wall and CPU time count from t0, as its deadlines do
+        self._wall_start, self._cpu_start = time.perf_counter(), time.process_time()
         next_report_ns = self._t0_ns + TIMING_REPORT_PERIOD_NS
         while not self.done.done():
             wake = pacer.wait_next()
@@ -473,11 +484,14 @@ class PlantNode(ManagedNode):
             age = self.k - oldest if oldest >= 0 else self.k + 1
             command = self.assembler.values
             guard = self._command_watchdog
-            if guard is not None and not guard.tripped and \
-                    guard.check(self.k * self.period_s, command, age * self.period_s):
-                self._engage_safe_action(guard.reason)
+            first_k = self.k
             try:
                 while self.k < target:  # more than one step: cycles skipped, command held
+                    # checked at every step: a command held over skipped cycles ages too
+                    if guard is not None and not guard.tripped and guard.check(
+                            self.k * self.period_s, command,
+                            (self.k - oldest if oldest >= 0 else self.k + 1) * self.period_s):
+                        self._engage_safe_action(guard.reason)
                     if guard is not None and guard.tripped:
                         assert self._safe_action is not None
                         self.plant.step(self._safe_action.command(self.k * self.period_s,
@@ -493,10 +507,12 @@ class PlantNode(ManagedNode):
                 break
             self.publish_state()
             now_ns = time.monotonic_ns()
-            timing.record_cycle(wake.latency_ns, now_ns - cycle_start_ns, age,
-                                wake.missed_cycles, cycle_start_ns)
-            if wake.missed_cycles and pacer.should_report_overrun(now_ns):
-                message = (f"t = {self.k * self.period_s:.6f} s: overrun, {wake.missed_cycles} "
+            # (the cycles missed past the run's last step were never due)
+            missed = min(wake.missed_cycles, max(0, self.k - first_k - 1))
+            timing.record_cycle(wake.latency_ns, now_ns - cycle_start_ns, age, missed,
+                                cycle_start_ns)
+            if missed and pacer.should_report_overrun(now_ns):
+                message = (f"t = {self.k * self.period_s:.6f} s: overrun, {missed} "
                            "cycles missed: skipped ahead, the held command integrated over them")
                 self.diagnostics.report(WARN, message, None, self.k * period_ns, log=False)
                 # not rclpy's logger: its first call looks up its caller's source (0.2 s)

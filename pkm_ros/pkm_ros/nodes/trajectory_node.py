@@ -21,8 +21,10 @@ from pkm_ros.nodes.common import (
     LoopPublisher,
     Recording,
     declare_experiment,
+    die_of_kill,
     end_when_plant_gone,
     finish_with_plant,
+    kill_time_ns,
     spin_node,
     wait_for_acks,
 )
@@ -47,6 +49,7 @@ class TrajectoryNode(ManagedNode):
         reference publishers."""
         recording = self._recording
         experiment = declare_experiment(self)
+        self._kill_at_ns = kill_time_ns(experiment, "trajectory")
         chunk_s = declare(self, "chunk_duration_s", 0.05, positive)
         self.lookahead_chunks = declare(self, "lookahead_chunks", 2, at_least(1))
         self.robot = load_robot(experiment.robot)
@@ -107,7 +110,10 @@ class TrajectoryNode(ManagedNode):
         """Keep ``lookahead_chunks`` chunks ahead of sim time."""
         if self._start_timer is not None or not self.active:
             return  # the declared readers have not all matched yet: on_start publishes first
-        step = convert.stamp_ns(msg.clock) // self.period_ns
+        t_ns = convert.stamp_ns(msg.clock)
+        if self._kill_at_ns is not None and t_ns >= self._kill_at_ns:
+            die_of_kill(self.get_name(), t_ns)
+        step = t_ns // self.period_ns
         self.publish_until(step + self.lookahead_chunks * self.chunk_steps)
 
 

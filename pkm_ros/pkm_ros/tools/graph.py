@@ -202,11 +202,6 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
             instead of the experiment's (they are not started here).
         node_overrides: Node name -> parameters set on top of `node_parameters`'.
     """
-    if any(fault.kind == "kill" for fault in experiment.faults):
-        # its supervisor ends a run on a dead node (a lost participant), and the plant's
-        # real-time loop would have to learn the kill time from another process
-        raise ConfigError("kill faults run in the composed layout only (in the processes "
-                          "layout they are not built)")
     params = node_parameters(experiment, bag, storage, compression,
                              external_controllers=external_controllers)
     for name, values in (node_overrides or {}).items():
@@ -230,7 +225,9 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
             on_started(processes)
         refused = _bring_up(processes, [n for n in processes if n != "plant"] + ["plant"],
                             timeout_s)
-        failed = [] if refused is not None else _supervise(processes, timeout_s)
+        # a node a kill fault ends dies of SIGKILL by design, not as a failure of the run
+        killed = {fault.node for fault in experiment.faults if fault.kind == "kill"}
+        failed = [] if refused is not None else _supervise(processes, timeout_s, killed)
         overdue = {n for n, p in processes.items() if p.poll() is None}
         _stop(processes.values())
         logs = {}
@@ -318,16 +315,20 @@ def node_command(name: str, params: dict[str, Any], controller: bool) -> list[st
     return command
 
 
-def _supervise(processes: dict[str, subprocess.Popen[bytes]], timeout_s: float) -> list[str]:
+def _supervise(processes: dict[str, subprocess.Popen[bytes]], timeout_s: float,
+               killed: Iterable[str | None] = ()) -> list[str]:
     """Wait for the graph to end; the names of the nodes that failed (in the order they did),
     or ``["(timeout)"]``. A node fails when it exits with a status other than 0 or
-    EXIT_RUN_FAILED (the plant's outcome says why a run failed), or is killed by a signal;
-    the first failure ends every other node."""
+    EXIT_RUN_FAILED (the plant's outcome says why a run failed), or is killed by a signal
+    (except SIGKILL for a node in ``killed``, the victims of kill faults); the first failure
+    ends every other node."""
     deadline = time.monotonic() + timeout_s
     plant_ended_at: float | None = None
+    expected = {(name, -signal.SIGKILL) for name in killed}
     while True:
         failed = [n for n, p in processes.items()
-                  if p.poll() is not None and p.returncode not in (0, EXIT_RUN_FAILED)]
+                  if p.poll() is not None and p.returncode not in (0, EXIT_RUN_FAILED)
+                  and (n, p.returncode) not in expected]
         if failed:
             return failed
         now = time.monotonic()

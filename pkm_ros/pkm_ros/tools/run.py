@@ -82,9 +82,6 @@ def execute(experiment: Experiment, layout: str = "composed", bag: Path | None =
     if layout == "core" and experiment.timing == "realtime":
         raise ConfigError("--timing realtime: the core layout has no wall clock to keep (use "
                           "--layout composed or processes)")
-    if layout == "processes" and any(fault.kind == "kill" for fault in experiment.faults):
-        raise ConfigError("--fault kill: runs in the composed layout only (in the processes "
-                          "layout it is not built)")
     if layout == "core" and external_controllers:
         raise ConfigError("--external-controller: the core layout runs no ROS graph (use "
                           "--layout composed or processes)")

@@ -4,27 +4,27 @@ realtime` measures them); these check the mechanism and the consistency of the c
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from pkm_ros.bags.reader import read_record
-from pkm_ros.core.experiment import load_experiment
-from pkm_ros.core.faults import parse_fault_option
+from pkm_ros.core.experiment import load_experiment, with_faults
+from pkm_ros.core.faults import ReceiverFaults, parse_fault_option
 from pkm_ros.core.robots import load_robot
 from pkm_ros.tools.graph import run_composed, run_processes
 
 
-def realtime(name: str, rate_hz: float, duration_s: float, *faults: str):
-    """The experiment in real time at ``rate_hz`` for ``duration_s``, with ``--fault``s."""
+def realtime(name: str, rate_hz: float, duration_s: float, *faults: str,
+             directory: Path | None = None):
+    """The experiment in real time at ``rate_hz`` for ``duration_s``, with ``--fault``s
+    (written to a variant file in ``directory``, which every node loads)."""
     experiment = load_experiment(name).with_overrides(rate_hz, duration_s, "realtime")
     if not faults:
         return experiment
-    done = replace(experiment, faults=tuple(parse_fault_option(f) for f in faults))
-    done.check_faults()
-    return done
+    assert directory is not None
+    return with_faults(experiment, tuple(parse_fault_option(f) for f in faults), directory)
 
 
 @pytest.mark.parametrize("runner", [run_composed, run_processes])
@@ -59,7 +59,8 @@ def test_a_killed_controller_leaves_the_planar_stage_held(ros_domain: int, tmp_p
     timeout (earlier where this machine's loop already let a command go stale), the safe
     action holds both sliders within 0.5 mm of where they were at the trip, no end stop is
     hit, the run ends OK and the bag says when and why."""
-    experiment = realtime("planar_p2p_computed_torque", 1000.0, 0.4, "kill:controller@0.2")
+    experiment = realtime("planar_p2p_computed_torque", 1000.0, 0.4, "kill:controller@0.2",
+                          directory=tmp_path)
     result = runner(experiment, tmp_path / "bag")
     assert result.ok, result.message
     record = read_record(tmp_path / "bag", ("x", "y"), "effort")
@@ -90,7 +91,8 @@ def test_every_robot_is_held_when_its_controller_dies(ros_domain: int, tmp_path:
     against gravity, the Stewart braked by its short-circuited motors, ARROW and H-4 held."""
     base = load_experiment(name)
     victim = base.controller_specs()[0].name
-    experiment = realtime(name, rate_hz, 0.2, f"kill:{victim}@0.1")
+    experiment = realtime(name, rate_hz, 0.2, f"kill:{victim}@0.1",
+                          directory=tmp_path)
     result = runner(experiment, tmp_path / "bag")
     assert result.ok, result.message
     robot = load_robot(experiment.robot)
@@ -102,3 +104,61 @@ def test_every_robot_is_held_when_its_controller_dies(ros_domain: int, tmp_path:
     assert trip < len(record.t_s) - 1
     moved = np.abs(record.truth_X[trip:] - record.truth_X[trip])
     assert np.max(moved) < 5e-4, dict(zip(robot.task_names, moved.max(axis=0)))
+
+
+def stamps(bag: Path, topic: str) -> set[int]:
+    """The header stamps [ns] of every message of ``topic`` in the bag."""
+    from rosbags.highlevel import AnyReader
+
+    found = set()
+    with AnyReader([bag]) as reader:
+        connections = [c for c in reader.connections if c.topic == topic]
+        for connection, _, data in reader.messages(connections=connections):
+            msg = reader.deserialize(data, connection.msgtype)
+            header = getattr(msg, "header", msg)
+            found.add(header.stamp.sec * 10**9 + header.stamp.nanosec)
+    return found
+
+
+@pytest.mark.parametrize("fault", ["drop:command:p=0.5", "delay:command:steps=3",
+                                   "drop:state:p=0.5", "freeze:controller:ms=100@0.1"])
+def test_faults_act_on_the_wall_clock(ros_domain: int, tmp_path: Path, write_experiment,
+                                      fault: str) -> None:
+    """The planar stage held at rest by its PID at 250 Hz (at rest, so that the faults'
+    effect on the motion cannot end the run), the watchdog set to 1 s. Whichever states this
+    machine's loop answers, the faults act on exactly the messages their seeded draws say
+    (the same draws as in lockstep), and on no other, each a /pkm/faults message at its
+    stamp: a command drop on commands drawn below p, a state drop on states drawn so (never
+    answered), a command delay on the commands (which then arrive more than 3 periods after
+    their state's deadline), a 100 ms freeze on commands of its window."""
+    start = load_experiment("planar_open_loop_force").trajectory["pose"]
+    path = write_experiment("planar_p2p_pid", name="planar_hold_pid",
+                            trajectory={"type": "hold", "pose": start})
+    experiment = with_faults(
+        load_experiment(path).with_overrides(250.0, 0.4, "realtime"),
+        (parse_fault_option(fault),), tmp_path)
+    result = run_composed(experiment, tmp_path / "bag",
+                          node_overrides={"plant": {"watchdog_timeout_s": 1.0}})
+    assert result.ok, result.message
+    assert result.timing is not None
+    bag = tmp_path / "bag"
+    acted, commands = stamps(bag, "/pkm/faults"), stamps(bag, "/pkm/command/effort")
+    spec = experiment.faults[0]
+    draws = ReceiverFaults.for_receiver(experiment.faults, spec.receiver_topic, "controller",
+                                        experiment.period_ns, experiment.fault_seed, 1)
+    drawn = {k * experiment.period_ns for k in range(experiment.n_steps)
+             if draws.decide(k) != k}
+    assert acted <= drawn
+    command = result.timing["topics"]["command"]
+    if not fault.startswith("freeze"):  # (a slow loop may answer nothing in its window)
+        assert acted or command["received"] < 5
+    if fault.startswith("drop:state"):
+        assert not acted & commands  # a lost state is never answered
+        assert command["lost"] >= len(acted)
+    else:  # (a command the plant never took, overwritten in its reader or after the end,
+        # is in the bag, recorded at the controller, but was never decided)
+        assert acted <= commands & drawn
+    if fault.startswith("delay"):
+        # (all but the first, which starts the clock)
+        assert command["too_late"] >= command["received"] - 1
+        assert command["latency"]["p50_us"] > 3 * 4000.0

@@ -402,20 +402,19 @@ def check_windows(faults: Sequence[FaultSpec], duration_s: float,
 
 
 def check_timing(faults: Sequence[FaultSpec], timing: str) -> None:
-    """Refuse a real-time fault (REAL_TIME_FAULTS) in lockstep timing, and the receiver
-    faults (drop, delay, freeze) in real time, where they are not built: there a message's
-    step is not the plant's, and the wall-clock semantics (a message lost or late on the
-    wire) need a fault in the transport, not at the receiver.
+    """Refuse a real-time fault (REAL_TIME_FAULTS) in lockstep timing, and a delay of the
+    state in real time, which is not built (a controller would have to hold a state back
+    for n periods of the wall clock; the plant does so for a delayed command).
 
     Raises:
-        ConfigError: A kill in lockstep or a receiver fault in real time, saying why.
+        ConfigError: A kill in lockstep or a state delay in real time, saying why.
     """
     if timing != "lockstep":
         for fault in faults:
-            if fault.kind not in REAL_TIME_FAULTS:
-                raise ConfigError(f"{fault.origin or fault.describe()}: {fault.kind} faults "
-                                  "act in lockstep timing only (in real time only kill is "
-                                  "built)")
+            if fault.kind == "delay" and fault.topic == "state":
+                raise ConfigError(f"{fault.origin or fault.describe()}: a delay of the state "
+                                  "acts in lockstep timing only (in real time drop, freeze, "
+                                  "kill and a delay of the command are built)")
         return
     for fault in faults:
         if fault.kind in REAL_TIME_FAULTS:

@@ -1,5 +1,6 @@
-"""The receivers of one run's faults (`pkm_ros.core.faults`), as the loop applies them in
-lockstep: the plant's per controller on the commands, each controller's on its encoder state.
+"""The receivers of one run's faults (`pkm_ros.core.faults`): the plant's per controller on
+the commands, each controller's on its encoder state; in lockstep on each step's value, in
+real time on each message as it arrives.
 
 The core loop and the nodes use these same objects at the same points (the plant: on the
 assembled command, ahead of the CommandPipeline; a controller: on the state it got, ahead
@@ -13,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from pkm_ros.core.experiment import Experiment
-from pkm_ros.core.faults import FaultEvent, ReceiverFaults
+from pkm_ros.core.faults import HELD, FaultEvent, ReceiverFaults
 from pkm_ros.core.types import Measurement
 
 
@@ -30,6 +31,7 @@ class CommandFaults:
             actuator_names: The robot's actuators, in command order.
         """
         self._receivers: list[tuple[np.ndarray, ReceiverFaults]] = []
+        self._by_actuator: dict[str, ReceiverFaults] = {}
         for spec in experiment.controller_specs():
             names = spec.actuators or tuple(actuator_names)
             receiver = ReceiverFaults.for_receiver(
@@ -38,6 +40,8 @@ class CommandFaults:
             if receiver.fault_indices:
                 indices = np.array([list(actuator_names).index(n) for n in names], dtype=int)
                 self._receivers.append((indices, receiver))
+                self._by_actuator.update((name, receiver) for name in names)
+        self._decided = {id(receiver): -1 for _, receiver in self._receivers}
         self.events: list[FaultEvent] = []
 
     def __bool__(self) -> bool:
@@ -53,6 +57,21 @@ class CommandFaults:
                 acted.append(receiver.last_event)
         self.events += acted
         return acted
+
+
+    def decide_message(self, names: Sequence[str], step: int) -> tuple[int, FaultEvent | None]:
+        """Real time: what becomes of a command message for ``names`` answering state
+        ``step``: the step it is then taken as (``step`` itself: on time; HELD: lost; an
+        earlier step k - n: held back n periods, its stamp kept) and the event, if a fault
+        acted. A message for a step already decided (a repeat) passes untouched."""
+        receiver = self._by_actuator.get(names[0]) if names else None
+        if receiver is None or step <= self._decided[id(receiver)]:
+            return step, None
+        self._decided[id(receiver)] = step
+        source = receiver.decide(step)
+        if receiver.last_event is not None:
+            self.events.append(receiver.last_event)
+        return source, receiver.last_event
 
 
 class StateFaults:
@@ -74,6 +93,25 @@ class StateFaults:
                           for spec in experiment.faults)
         self.events: list[FaultEvent] = []
         self.last_event: FaultEvent | None = None
+        self._decided = -1
+
+    def drops(self, k: int) -> bool:
+        """Real time: whether the state of step k is lost on its way to the controller (a
+        drop; a state delay is refused there, `pkm_ros.core.faults.check_timing`)."""
+        if not self.active:
+            return False
+        if self._receiver is None:
+            e = self._experiment
+            self._receiver = ReceiverFaults.for_receiver(
+                e.faults, "state", self._node, e.period_ns, e.fault_seed, 1)
+        if k <= self._decided:
+            return False
+        self._decided = k
+        held = self._receiver.decide(k) == HELD
+        self.last_event = self._receiver.last_event
+        if self.last_event is not None:
+            self.events.append(self.last_event)
+        return held
 
     def apply(self, k: int, measurement: Measurement) -> Measurement:
         """The measurement the controller uses at step k given the one it got (the same

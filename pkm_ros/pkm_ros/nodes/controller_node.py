@@ -123,6 +123,7 @@ class ControllerNode(ManagedNode):
         # loop does; what acted goes out on /pkm/faults (and into the bag)
         self._state_faults = StateFaults(experiment, spec.name)
         self._kill_at_ns = kill_time_ns(experiment, spec.name)
+        self._realtime = experiment.timing == "realtime"
         self._faults_pub = LoopPublisher(self, Header, topics.FAULTS, qos.LOOP, recording) \
             if self._state_faults.active else None
         self.command_pub = LoopPublisher(self, convert.JointState,
@@ -236,6 +237,11 @@ class ControllerNode(ManagedNode):
             return
         if t_ns < self._answered_ns or t_ns >= self.final_stamp_ns:
             return
+        if self._realtime and self._state_faults.drops(t_ns // self.period_ns):
+            event = self._state_faults.last_event
+            if event is not None and self._faults_pub is not None:
+                self._faults_pub.publish(cdr.header(t_ns, event.text))
+            return  # lost on its way: no answer
         velocity = convert.as_numpy(msg.velocity) if len(msg.velocity) else None
         current = convert.as_numpy(msg.effort) if len(msg.effort) else None
         self._pending = (t_ns, convert.as_numpy(msg.position).copy(), velocity, current)
@@ -298,8 +304,10 @@ class ControllerNode(ManagedNode):
         self._measurement.current = current
         if wrenches is not None:
             self._measurement.wrench = wrenches.pop(t_ns)[0]
-        measurement = self._state_faults.apply(t_ns // self.period_ns, self._measurement)
-        event = self._state_faults.last_event
+        # (real time: a state fault acted when the state came, `on_state`)
+        measurement = self._measurement if self._realtime else \
+            self._state_faults.apply(t_ns // self.period_ns, self._measurement)
+        event = None if self._realtime else self._state_faults.last_event
         if event is not None and self._faults_pub is not None:
             self._faults_pub.publish(cdr.header(t_ns, event.text))
         try:

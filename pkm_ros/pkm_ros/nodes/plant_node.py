@@ -38,6 +38,7 @@ from pkm_interfaces_py.task_pose import pose_holds
 from pkm_ros.core.command_pipeline import CommandAssembler, CommandPipeline
 from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import check_delay_steps
+from pkm_ros.core.faults import HELD
 from pkm_ros.core.loop_faults import CommandFaults
 from pkm_ros.core.plant.assembly import build_plant, force_sensor_frames
 from pkm_ros.core.plant.safe_action import CommandWatchdog, SafeAction
@@ -78,6 +79,9 @@ COMMAND_TOPIC = "command"  # the loop topic whose arrivals the real-time plant c
 # before its cycle (a state's answer in one process takes several: the state to the
 # controller, its reference if due, the command back to the plant, the recorder's timers)
 CALLBACK_SHARE_WHEN_LATE = 2
+# [s] a real-time plant waiting for the command that starts its clock sends state 0 again
+# this often (a fault may have lost it or its answer; a repeat is never faulted again)
+WARM_UP_RESEND_S = 0.05
 
 
 class PlantNode(ManagedNode):
@@ -112,6 +116,8 @@ class PlantNode(ManagedNode):
         # loop does; what acted goes out on /pkm/faults (and into the bag)
         self._command_faults = CommandFaults(experiment, self.robot.actuator_names)
         self._faulty_command = np.zeros(self.robot.n_actuators)
+        # real time: delayed commands, (release step, names, values, stamp step)
+        self._held_back: list[tuple[int, tuple[str, ...], np.ndarray, int]] = []
         self._faults_pub = LoopPublisher(self, Header, topics.FAULTS, qos.LOOP, recording) \
             if experiment.faults else None
         self.period_ns = experiment.period_ns
@@ -351,7 +357,7 @@ class PlantNode(ManagedNode):
             return
         stamp_ns = convert.stamp_ns(msg.header.stamp)
         if self.realtime:
-            self._take_latest(names, convert.as_numpy(msg.effort), stamp_ns // self.period_ns)
+            self._receive_latest(names, convert.as_numpy(msg.effort), stamp_ns // self.period_ns)
             return
         if stamp_ns != self.k * self.period_ns:
             return  # a stale duplicate (answer to a re-published state) or from the future
@@ -370,7 +376,7 @@ class PlantNode(ManagedNode):
             self.finish(ERROR, f"t = {self.k * self.period_s:.6f} s: {conflict}")
             return
         if self.realtime:  # the answer to the latest state
-            self._take_latest(names, convert.as_numpy(msg.data), self.k)
+            self._receive_latest(names, convert.as_numpy(msg.data), self.k)
             return
         self._take(names, convert.as_numpy(msg.data))
 
@@ -407,6 +413,22 @@ class PlantNode(ManagedNode):
             self.finish(OK, "done")
 
     # -- real time ------------------------------------------------------------------------------
+    def _receive_latest(self, names: tuple[str, ...], values: np.ndarray, step: int) -> None:
+        """A command message, through the command faults (lost, or held back n periods of
+        the wall clock), to `_take_latest`."""
+        if self._command_faults:
+            source, event = self._command_faults.decide_message(names, step)
+            if event is not None:
+                assert self._faults_pub is not None
+                self._faults_pub.publish(cdr.header(step * self.period_ns, event.text))
+            if source == HELD:
+                return
+            if source != step:
+                self._held_back.append((self.k + step - source, names, values.copy(), step))
+                self._held_back.sort(key=lambda entry: entry[0])
+                return
+        self._take_latest(names, values, step)
+
     def _take_latest(self, names: tuple[str, ...], values: np.ndarray, step: int) -> None:
         """Keep a command as its actuators' latest (real time): one older than what they
         have, or for a state not yet published, is dropped; its arrival is classified by its
@@ -447,11 +469,16 @@ class PlantNode(ManagedNode):
         # ms) is not counted as missed deadlines
         self.publish_state()
         give_up_s = time.monotonic() + self.command_timeout_s
+        resend_s = time.monotonic() + WARM_UP_RESEND_S
         while int(self._command_step.max()) < 0 and not self.done.done():
-            if time.monotonic() > give_up_s:
+            now_s = time.monotonic()
+            if now_s > give_up_s:
                 self.finish(ERROR, f"no command for t = 0 within {self.command_timeout_s:g} s: "
                                    "the real-time clock never started")
                 return
+            if now_s > resend_s:  # state 0 or its answer lost (a fault at step 0)
+                self.publish_state()
+                resend_s = now_s + WARM_UP_RESEND_S
             spin_once(0.001)
         pacer.start()
         # the pacer's grid index 0 is step anchor_k (0; after a pause, the step it paused at)
@@ -479,6 +506,9 @@ class PlantNode(ManagedNode):
                 while time.monotonic_ns() < turn_end_ns:
                     spin_once(0.0)
             cycle_start_ns = time.monotonic_ns()
+            while self._held_back and self._held_back[0][0] <= self.k:  # delayed commands
+                _, names, values, step = self._held_back.pop(0)
+                self._take_latest(names, values, step)
             target = min(anchor_k + wake.index, self.n_steps)
             oldest = int(self._command_step.min())
             age = self.k - oldest if oldest >= 0 else self.k + 1

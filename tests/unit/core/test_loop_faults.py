@@ -83,3 +83,29 @@ def test_state_faults_of_another_controller_are_inactive() -> None:
     assert not faults.active
     measurement = Measurement(position=np.zeros(1))
     assert faults.apply(0, measurement) is measurement
+
+
+def test_decide_message_drops_delays_and_passes_repeats() -> None:
+    """Real time: a certain command drop loses each new message (HELD, with an event) but
+    passes a repeat of a step already decided; a 2-step delay takes step k's message as
+    step k - 2's; an actuator without faults passes untouched."""
+    drop = CommandFaults(with_faults("planar_open_loop_two_controllers",
+                                     "drop:command:p=1:node=left_controller"), ("d1", "d3"))
+    source, event = drop.decide_message(("d1",), 4)
+    assert source == -1 and event is not None and event.k == 4
+    assert drop.decide_message(("d1",), 4) == (4, None)
+    assert drop.decide_message(("d3",), 5) == (5, None)
+    delay = CommandFaults(with_faults("planar_p2p_computed_torque", "delay:command:steps=2"),
+                          ("d1", "d3"))
+    assert delay.decide_message(("d1", "d3"), 7)[0] == 5
+    assert len(delay.events) == 1
+
+
+def test_state_drops_in_real_time_decide_each_step_once() -> None:
+    """Real time: a certain state drop from step 2 loses states 2 and 3 (one event each), not
+    0 and 1, and a repeat of step 3 is not lost again."""
+    faults = StateFaults(with_faults("planar_p2p_computed_torque", "drop:state:p=1@0.001"),
+                         "controller")
+    assert [faults.drops(k) for k in range(4)] == [False, False, True, True]
+    assert not faults.drops(3)
+    assert [e.k for e in faults.events] == [2, 3]

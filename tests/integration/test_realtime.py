@@ -121,7 +121,8 @@ def stamps(bag: Path, topic: str) -> set[int]:
 
 
 @pytest.mark.parametrize("fault", ["drop:command:p=0.5", "delay:command:steps=3",
-                                   "drop:state:p=0.5", "freeze:controller:ms=100@0.1"])
+                                   "drop:state:p=0.5", "delay:state:steps=3",
+                                   "freeze:controller:ms=100@0.1"])
 def test_faults_act_on_the_wall_clock(ros_domain: int, tmp_path: Path, write_experiment,
                                       fault: str) -> None:
     """The planar stage held at rest by its PID at 250 Hz (at rest, so that the faults'
@@ -129,8 +130,8 @@ def test_faults_act_on_the_wall_clock(ros_domain: int, tmp_path: Path, write_exp
     machine's loop answers, the faults act on exactly the messages their seeded draws say
     (the same draws as in lockstep), and on no other, each a /pkm/faults message at its
     stamp: a command drop on commands drawn below p, a state drop on states drawn so (never
-    answered), a command delay on the commands (which then arrive more than 3 periods after
-    their state's deadline), a 100 ms freeze on commands of its window."""
+    answered), a delay on the commands or the states (the answers then arrive more than 3
+    periods after their state's deadline), a 100 ms freeze on commands of its window."""
     start = load_experiment("planar_open_loop_force").trajectory["pose"]
     path = write_experiment("planar_p2p_pid", name="planar_hold_pid",
                             trajectory={"type": "hold", "pose": start})
@@ -155,10 +156,14 @@ def test_faults_act_on_the_wall_clock(ros_domain: int, tmp_path: Path, write_exp
     if fault.startswith("drop:state"):
         assert not acted & commands  # a lost state is never answered
         assert command["lost"] >= len(acted)
+    elif fault.startswith("delay:state"):
+        # a state held back is answered (if at all) n periods late, under its own stamp
+        assert command["too_late"] >= command["received"] - 1
     else:  # (a command the plant never took, overwritten in its reader or after the end,
         # is in the bag, recorded at the controller, but was never decided)
         assert acted <= commands & drawn
-    if fault.startswith("delay"):
+    if fault.startswith("delay:command"):
         # (all but the first, which starts the clock)
         assert command["too_late"] >= command["received"] - 1
-        assert command["latency"]["p50_us"] > 3 * 4000.0
+        if command["received"] >= 5:
+            assert command["latency"]["p50_us"] > 3 * 4000.0

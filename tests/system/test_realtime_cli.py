@@ -16,8 +16,6 @@ BASE = "planar_p2p_computed_torque"
     (["--timing", "realtime", "--layout", "core"],
      "--timing realtime: the core layout has no wall clock to keep"),
     (["--fault", "kill:controller@0.05"], "kill is a real-time fault"),
-    (["--fault", "delay:state:steps=2", "--timing", "realtime"],
-     "a delay of the state acts in lockstep timing only"),
     (["--fault", "kill:recorder@0.05", "--timing", "realtime"], "no node named 'recorder'"),
     (["--fault", "drop:comand:p=0.1"], "topic: expected one of command, state"),
     (["--fault", "delay:state:steps=3@0.3"], "is not before the end of the run"),

@@ -402,19 +402,12 @@ def check_windows(faults: Sequence[FaultSpec], duration_s: float,
 
 
 def check_timing(faults: Sequence[FaultSpec], timing: str) -> None:
-    """Refuse a real-time fault (REAL_TIME_FAULTS) in lockstep timing, and a delay of the
-    state in real time, which is not built (a controller would have to hold a state back
-    for n periods of the wall clock; the plant does so for a delayed command).
+    """Refuse a real-time fault (REAL_TIME_FAULTS) in lockstep timing.
 
     Raises:
-        ConfigError: A kill in lockstep or a state delay in real time, saying why.
+        ConfigError: A kill in lockstep, saying why.
     """
     if timing != "lockstep":
-        for fault in faults:
-            if fault.kind == "delay" and fault.topic == "state":
-                raise ConfigError(f"{fault.origin or fault.describe()}: a delay of the state "
-                                  "acts in lockstep timing only (in real time drop, freeze, "
-                                  "kill and a delay of the command are built)")
         return
     for fault in faults:
         if fault.kind in REAL_TIME_FAULTS:

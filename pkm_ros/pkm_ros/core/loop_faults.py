@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from pkm_ros.core.experiment import Experiment
-from pkm_ros.core.faults import HELD, FaultEvent, ReceiverFaults
+from pkm_ros.core.faults import FaultEvent, ReceiverFaults
 from pkm_ros.core.types import Measurement
 
 
@@ -95,23 +95,22 @@ class StateFaults:
         self.last_event: FaultEvent | None = None
         self._decided = -1
 
-    def drops(self, k: int) -> bool:
-        """Real time: whether the state of step k is lost on its way to the controller (a
-        drop; a state delay is refused there, `pkm_ros.core.faults.check_timing`)."""
-        if not self.active:
-            return False
+    def decide_message(self, k: int) -> int:
+        """Real time: which state the controller takes when the state of step k comes: k
+        itself, HELD (k is lost) or k - n (k is held back and the one of step k - n, which
+        came n periods ago, is taken now). A repeat of a step already decided gives k."""
+        if not self.active or k <= self._decided:
+            return k
         if self._receiver is None:
             e = self._experiment
             self._receiver = ReceiverFaults.for_receiver(
                 e.faults, "state", self._node, e.period_ns, e.fault_seed, 1)
-        if k <= self._decided:
-            return False
         self._decided = k
-        held = self._receiver.decide(k) == HELD
+        source = self._receiver.decide(k)
         self.last_event = self._receiver.last_event
         if self.last_event is not None:
             self.events.append(self.last_event)
-        return held
+        return source
 
     def apply(self, k: int, measurement: Measurement) -> Measurement:
         """The measurement the controller uses at step k given the one it got (the same

@@ -26,6 +26,7 @@ from pkm_ros.core.controllers.slot import ControllerSlot
 from pkm_ros.core.controllers.switching import SwitchingController, SwitchRefusedError
 from pkm_ros.core.errors import ConfigError, PkmError
 from pkm_ros.core.experiment import ControllerSpec, Experiment
+from pkm_ros.core.faults import HELD
 from pkm_ros.core.loop_faults import StateFaults
 from pkm_ros.core.plant.assembly import force_sensor_frames
 from pkm_ros.core.robots import load_robot
@@ -124,6 +125,7 @@ class ControllerNode(ManagedNode):
         self._state_faults = StateFaults(experiment, spec.name)
         self._kill_at_ns = kill_time_ns(experiment, spec.name)
         self._realtime = experiment.timing == "realtime"
+        self._held_back: dict[int, Any] = {}  # real time: delayed states by stamp [ns]
         self._faults_pub = LoopPublisher(self, Header, topics.FAULTS, qos.LOOP, recording) \
             if self._state_faults.active else None
         self.command_pub = LoopPublisher(self, convert.JointState,
@@ -237,15 +239,35 @@ class ControllerNode(ManagedNode):
             return
         if t_ns < self._answered_ns or t_ns >= self.final_stamp_ns:
             return
-        if self._realtime and self._state_faults.drops(t_ns // self.period_ns):
-            event = self._state_faults.last_event
-            if event is not None and self._faults_pub is not None:
-                self._faults_pub.publish(cdr.header(t_ns, event.text))
-            return  # lost on its way: no answer
         velocity = convert.as_numpy(msg.velocity) if len(msg.velocity) else None
         current = convert.as_numpy(msg.effort) if len(msg.effort) else None
-        self._pending = (t_ns, convert.as_numpy(msg.position).copy(), velocity, current)
+        state = (t_ns, convert.as_numpy(msg.position).copy(), velocity, current)
+        if self._realtime and self._state_faults.active:
+            state = self._state_through_faults(state)
+            if state is None:
+                return  # lost on its way, or held back: no answer now
+        self._pending = state
         self._try_update()
+
+    def _state_through_faults(self, state: tuple[int, np.ndarray, np.ndarray | None,
+                                                 np.ndarray | None]
+                              ) -> tuple[int, np.ndarray, np.ndarray | None,
+                                         np.ndarray | None] | None:
+        """Real time: the state the controller takes now, given the one that came (itself,
+        none: lost or held back, or the one held back n periods ago)."""
+        t_ns = state[0]
+        source = self._state_faults.decide_message(t_ns // self.period_ns)
+        event = self._state_faults.last_event
+        if event is not None and self._faults_pub is not None:
+            self._faults_pub.publish(cdr.header(t_ns, event.text))
+        if source * self.period_ns == t_ns:
+            return state
+        if source == HELD:
+            return None
+        self._held_back[t_ns] = state
+        taken = self._held_back.pop(source * self.period_ns, None)
+        _drop_before(source * self.period_ns, self._held_back)  # their turn will not come
+        return taken
 
     def on_reference(self, msg: convert.JointTrajectory) -> None:
         """Store the chunk's points by stamp."""

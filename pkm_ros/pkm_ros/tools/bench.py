@@ -113,8 +113,8 @@ def run_realtime_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | No
     """Run every entry of config/bench.yaml (or those in ``only``) in real time in each layout
     at its rates (the papers'); print and return the deadline statistics
     ``{entry: {layout: {rate_hz: figures}}}``: miss rate, wake-up latency p50/p99/max,
-    command age, command arrivals too late and lost, and whether and when the watchdog
-    switched to the safe action. Wall-clock figures: they vary run to run."""
+    command age, command arrivals too late and lost, and the run's outcome. Wall-clock
+    figures: they vary run to run."""
     from pkm_ros.tools.cpu_load import cpu_load as busy
     from pkm_ros.tools.graph import run_composed, run_processes
     from pkm_ros.tools.ros_env import DomainLease
@@ -122,7 +122,7 @@ def run_realtime_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | No
     plan = load_yaml(config_dir() / "bench.yaml")
     results: dict[str, Any] = {}
     print(f"{'entry':<24}{'layout':<11}{'rate [Hz]':>10}{'miss %':>8}{'wake p50':>10}"
-          f"{'p99 [us]':>10}{'age':>6}{'late %':>8}{'lost %':>8}  outcome"
+          f"{'p99 [us]':>10}{'age':>6}{'too late %':>11}{'lost %':>8}  outcome"
           + (f" ({cpu_load} busy processes)" if cpu_load else ""))
     with DomainLease(), busy(cpu_load):
         for entry, spec in plan.items():
@@ -140,7 +140,7 @@ def run_realtime_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | No
                     print(f"{entry:<24}{layout:<11}{rate:>10.0f}"
                           f"{figures['miss_percent']:>8.1f}{figures['wake_p50_us']:>10.0f}"
                           f"{figures['wake_p99_us']:>10.0f}{figures['mean_command_age']:>6.1f}"
-                          f"{figures['too_late_percent']:>8.1f}{figures['lost_percent']:>8.1f}"
+                          f"{figures['too_late_percent']:>11.1f}{figures['lost_percent']:>8.1f}"
                           f"  {figures['outcome']}")
     return results
 

@@ -195,15 +195,11 @@ def test_kill_is_read_but_refused_in_lockstep() -> None:
     check_timing([kill], "realtime")
 
 
-def test_only_a_state_delay_is_refused_in_real_time() -> None:
-    """In real time a delay of the state is refused, naming where it came from; drops,
-    freezes, kills and a delay of the command pass."""
+def test_every_fault_passes_in_real_time() -> None:
+    """In real time drops, delays (of either topic), freezes and kills all pass."""
     check_timing([parse_fault_option(text) for text in (
-        "drop:command:p=0.1", "drop:state:p=0.1", "delay:command:steps=2", "freeze:ms=1",
-        "kill:controller@0.1")], "realtime")
-    with pytest.raises(ConfigError, match=r"^--fault delay:state:steps=2: a delay of the "
-                                          r"state acts in lockstep timing only"):
-        check_timing([parse_fault_option("delay:state:steps=2")], "realtime")
+        "drop:command:p=0.1", "drop:state:p=0.1", "delay:command:steps=2",
+        "delay:state:steps=2", "freeze:ms=1", "kill:controller@0.1")], "realtime")
 
 
 def test_check_windows_refuses_faults_the_run_cannot_hold() -> None:

@@ -101,11 +101,15 @@ def test_decide_message_drops_delays_and_passes_repeats() -> None:
     assert len(delay.events) == 1
 
 
-def test_state_drops_in_real_time_decide_each_step_once() -> None:
-    """Real time: a certain state drop from step 2 loses states 2 and 3 (one event each), not
-    0 and 1, and a repeat of step 3 is not lost again."""
+def test_state_decisions_in_real_time_decide_each_step_once() -> None:
+    """Real time: a certain state drop from step 2 loses states 2 and 3 (HELD, one event
+    each), not 0 and 1, and a repeat of step 3 passes; a 2-step state delay takes, when
+    state 5 comes, state 3."""
     faults = StateFaults(with_faults("planar_p2p_computed_torque", "drop:state:p=1@0.001"),
                          "controller")
-    assert [faults.drops(k) for k in range(4)] == [False, False, True, True]
-    assert not faults.drops(3)
+    assert [faults.decide_message(k) for k in range(4)] == [0, 1, -1, -1]
+    assert faults.decide_message(3) == 3
     assert [e.k for e in faults.events] == [2, 3]
+    delay = StateFaults(with_faults("planar_p2p_computed_torque", "delay:state:steps=2"),
+                        "controller")
+    assert delay.decide_message(5) == 3

@@ -130,8 +130,9 @@ def test_faults_act_on_the_wall_clock(ros_domain: int, tmp_path: Path, write_exp
     machine's loop answers, the faults act only on messages their seeded draws pick (the
     same draws as in lockstep; a picked message the plant never took was never decided),
     each a /pkm/faults message at its stamp: a command drop on commands drawn below p, a
-    state drop on states drawn so (never answered), a delay on the commands or the states (the answers then arrive more than 3
-    periods after their state's deadline), a 100 ms freeze on commands of its window."""
+    state drop on states drawn so (never answered), a delay on the commands or the states
+    (the answers then arrive more than 3 periods after their state's deadline), a 100 ms
+    freeze on commands of its window."""
     start = load_experiment("planar_open_loop_force").trajectory["pose"]
     path = write_experiment("planar_p2p_pid", name="planar_hold_pid",
                             trajectory={"type": "hold", "pose": start})

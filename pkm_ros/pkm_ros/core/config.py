@@ -60,6 +60,17 @@ def named(name: str, check: Callable[..., Any], *args: Any, **kwargs: Any) -> An
         raise error.named(name) from None
 
 
+def number_or_text(text: str) -> int | float | str:
+    """A text as YAML would read a scalar: an int, else a float, else the text itself (a
+    ``--fault`` option's value, a /diagnostics status value)."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
 def checked_number(value: Any, *, integer: bool = False, minimum: float | None = None,
                    above: float | None = None, maximum: float | None = None,
                    unit: str = "", why: str = "", strings: bool = False) -> Any:

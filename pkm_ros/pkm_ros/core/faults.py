@@ -80,6 +80,7 @@ from pkm_ros.core.config import (
     checked_number,
     closest_key,
     node_name,
+    number_or_text,
     one_of,
 )
 from pkm_ros.core.errors import ConfigError
@@ -296,16 +297,6 @@ def parse_faults(data: Any, where: str, duration_s: float) -> tuple[FaultSpec, .
     return tuple(faults)
 
 
-def _option_value(text: str) -> int | float | str:
-    """An option's value as YAML would read it: an int, else a float, else the text."""
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
-
-
 def _option_error(text: str, problem: str, kind: str | None) -> ConfigError:
     """The error of option ``--fault text``, quoting the form of its kind (all forms if the
     kind is unknown) with an example."""
@@ -347,15 +338,15 @@ def parse_fault_option(text: str) -> FaultSpec:
         key = "probability" if key == "p" else key
         if key in entry:
             raise _option_error(text, f"{key} given twice", kind)
-        entry[key] = _option_value(value)
+        entry[key] = number_or_text(value)
     if at:
         match = _WINDOW.fullmatch(window)
         if match is None:
             raise _option_error(text, f"expected @AT_S or @AT_S+DURATION_S after @, got "
                                       f"{window!r}", kind)
-        entry["at_s"] = _option_value(match["at"])
+        entry["at_s"] = number_or_text(match["at"])
         if match["duration"] is not None:
-            entry["duration_s"] = _option_value(match["duration"])
+            entry["duration_s"] = number_or_text(match["duration"])
     try:
         return fault_from_mapping(entry, f"--fault {text}")
     except ConfigError as error:

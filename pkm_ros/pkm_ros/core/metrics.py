@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from pkm_ros.core.capabilities import PlottingMetricSet, WindowedMetricSet
+from pkm_ros.core.config import number_or_text
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.record import RunRecord
 
@@ -100,15 +101,6 @@ def metric_set(experiment: Any) -> ModuleType:
         raise ConfigError(f"{experiment.name}.metrics.kind: unknown metric set {kind!r}") from None
 
 
-def _status_value(text: str) -> float | int | str:
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
-
-
 def plant_metrics(record: RunRecord) -> dict[str, Any]:
     """What every run reports beside its metric set: the peak loop-closure (internal) force,
     the peak motor current where the actuators have electrics, and the ratings summary
@@ -118,7 +110,7 @@ def plant_metrics(record: RunRecord) -> dict[str, Any]:
         metrics["peak_internal_force_n"] = float(np.max(np.abs(record.internal_force)))
     if record.motor_current.size:
         metrics["peak_motor_current_a"] = float(np.max(np.abs(record.motor_current)))
-    ratings = {key.removeprefix("rating_"): _status_value(value)
+    ratings = {key.removeprefix("rating_"): number_or_text(value)
                for key, value in record.status.items() if key.startswith("rating_")}
     if ratings:
         metrics["ratings"] = ratings

@@ -159,12 +159,9 @@ class PlantNode(ManagedNode):
         if self.realtime and self.robot.safe_action is not None:
             # it trips on stale or non-finite commands; one beyond the actuators' limits is
             # clipped by the drive, as in lockstep (controllers do command past the limit
-            # after a large error: the planar computed torque asks 50 N of its 40 N drive
-            # once a slow real-time loop has let the error grow)
-            n = self.robot.n_actuators
-            self._command_watchdog = CommandWatchdog(
-                timeout_s or self.robot.safe_action.watchdog_timeout_s, np.full(n, -np.inf),
-                np.full(n, np.inf), self.robot.actuator_names, self.robot.command_units)
+            # after a large error, which a slow real-time loop lets grow)
+            self._command_watchdog = CommandWatchdog.for_robot(self.robot, timeout_s or None,
+                                                               check_range=False)
         self._safe_action = SafeAction(self.robot) if self._command_watchdog else None
         # (step, action) run once the real-time plant reaches the step: a kill fault
         self.at_step: list[tuple[int, Callable[[], None]]] = []

@@ -258,16 +258,25 @@ class CommandWatchdog:
         self.tripped_at_s: float | None = None
 
     @classmethod
-    def for_robot(cls, robot: Robot) -> CommandWatchdog:
+    def for_robot(cls, robot: Robot, timeout_s: float | None = None,
+                  check_range: bool = True) -> CommandWatchdog:
         """The watchdog of the robot's ``safe_action`` on its actuators' command range.
 
+        Args:
+            robot: The robot.
+            timeout_s: Longest accepted command age [s]; None: the robot YAML's.
+            check_range: Trip on a command outside the actuators' range; False for a plant
+                whose drives clip such a command (the nodes' plant, as in lockstep).
+
         Raises:
-            ConfigError: The robot YAML has no ``safe_action`` section.
+            ConfigError: The robot YAML has no ``safe_action`` section, or a bad timeout.
         """
         config = _robot_config(robot)
         lower, upper = command_limits(robot)
-        return cls(config.watchdog_timeout_s, lower, upper, robot.actuator_names,
-                   robot.command_units)
+        if not check_range:
+            lower, upper = np.full(lower.size, -np.inf), np.full(upper.size, np.inf)
+        return cls(config.watchdog_timeout_s if timeout_s is None else timeout_s, lower, upper,
+                   robot.actuator_names, robot.command_units)
 
     @property
     def tripped(self) -> bool:

@@ -617,6 +617,11 @@ class ReceiverFaults:
             self._held[:] = self._history[source % len(self._history)]
         return self._held.copy()
 
+    @property
+    def last_step(self) -> int:
+        """The last step decided (-1 before the first)."""
+        return self._k
+
     def counts(self) -> dict[int, int]:
         """Steps each fault acted on at this receiver, by the fault's index in the run."""
         return {fault.index: fault.count for fault in self._faults}

@@ -41,7 +41,6 @@ class CommandFaults:
                 indices = np.array([list(actuator_names).index(n) for n in names], dtype=int)
                 self._receivers.append((indices, receiver))
                 self._by_actuator.update((name, receiver) for name in names)
-        self._decided = {id(receiver): -1 for _, receiver in self._receivers}
         self.events: list[FaultEvent] = []
 
     def __bool__(self) -> bool:
@@ -65,9 +64,8 @@ class CommandFaults:
         earlier step k - n: held back n periods, its stamp kept) and the event, if a fault
         acted. A message for a step already decided (a repeat) passes untouched."""
         receiver = self._by_actuator.get(names[0]) if names else None
-        if receiver is None or step <= self._decided[id(receiver)]:
+        if receiver is None or step <= receiver.last_step:
             return step, None
-        self._decided[id(receiver)] = step
         source = receiver.decide(step)
         if receiver.last_event is not None:
             self.events.append(receiver.last_event)
@@ -93,21 +91,26 @@ class StateFaults:
                           for spec in experiment.faults)
         self.events: list[FaultEvent] = []
         self.last_event: FaultEvent | None = None
-        self._decided = -1
+
+    def _receiver_of(self, width: int, initial: np.ndarray | None = None) -> ReceiverFaults:
+        """The receiver, built at the first state (``initial``: the value held before it)."""
+        if self._receiver is None:
+            e = self._experiment
+            self._receiver = ReceiverFaults.for_receiver(
+                e.faults, "state", self._node, e.period_ns, e.fault_seed, width, initial)
+        return self._receiver
 
     def decide_message(self, k: int) -> int:
         """Real time: which state the controller takes when the state of step k comes: k
         itself, HELD (k is lost) or k - n (k is held back and the one of step k - n, which
         came n periods ago, is taken now). A repeat of a step already decided gives k."""
-        if not self.active or k <= self._decided:
+        if not self.active:
             return k
-        if self._receiver is None:
-            e = self._experiment
-            self._receiver = ReceiverFaults.for_receiver(
-                e.faults, "state", self._node, e.period_ns, e.fault_seed, 1)
-        self._decided = k
-        source = self._receiver.decide(k)
-        self.last_event = self._receiver.last_event
+        receiver = self._receiver_of(1)  # (decisions only: the messages are not kept here)
+        if k <= receiver.last_step:
+            return k
+        source = receiver.decide(k)
+        self.last_event = receiver.last_event
         if self.last_event is not None:
             self.events.append(self.last_event)
         return source
@@ -120,12 +123,9 @@ class StateFaults:
         fields = [measurement.position, measurement.velocity, measurement.current]
         present = [f for f in fields if f is not None]
         packed = np.concatenate(present)
-        if self._receiver is None:
-            e = self._experiment
-            self._receiver = ReceiverFaults.for_receiver(
-                e.faults, "state", self._node, e.period_ns, e.fault_seed, packed.size, packed)
-        used = self._receiver.apply(k, packed)
-        self.last_event = self._receiver.last_event
+        receiver = self._receiver_of(packed.size, packed)
+        used = receiver.apply(k, packed)
+        self.last_event = receiver.last_event
         if self.last_event is None:
             return measurement
         self.events.append(self.last_event)

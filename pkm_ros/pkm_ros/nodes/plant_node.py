@@ -507,8 +507,10 @@ class PlantNode(ManagedNode):
                 _, names, values, step = self._held_back.pop(0)
                 self._take_latest(names, values, step)
             target = min(anchor_k + wake.index, self.n_steps)
-            oldest = int(self._command_step.min())
-            age = self.k - oldest if oldest >= 0 else self.k + 1
+            # the step whose state the oldest held command answers (-1: none yet, so that
+            # the age at step k is k + 1)
+            since = max(-1, int(self._command_step.min()))
+            age = self.k - since
             command = self.assembler.values
             guard = self._command_watchdog
             first_k = self.k
@@ -516,8 +518,7 @@ class PlantNode(ManagedNode):
                 while self.k < target:  # more than one step: cycles skipped, command held
                     # checked at every step: a command held over skipped cycles ages too
                     if guard is not None and not guard.tripped and guard.check(
-                            self.k * self.period_s, command,
-                            (self.k - oldest if oldest >= 0 else self.k + 1) * self.period_s):
+                            self.k * self.period_s, command, (self.k - since) * self.period_s):
                         self._engage_safe_action(guard.reason)
                     if guard is not None and guard.tripped:
                         assert self._safe_action is not None

@@ -117,7 +117,7 @@ def _run(args: argparse.Namespace) -> int:
     from pkm_ros.core.experiment import load_experiment, with_faults
     from pkm_ros.core.faults import parse_fault_option
     from pkm_ros.tools.cpu_load import cpu_load
-    from pkm_ros.tools.report import print_metrics, print_timing
+    from pkm_ros.tools.report import print_metrics, timing_lines
     from pkm_ros.tools.run import execute
 
     metrics_json = _json_file(args.metrics_json, "--metrics-json")
@@ -154,7 +154,7 @@ def _run(args: argparse.Namespace) -> int:
     if "fault_events" in done.record.status:
         print(f"faults acted on {done.record.status['fault_events']} receiver steps")
     if done.timing is not None:
-        print_timing(done.timing)
+        print("\n".join(timing_lines(done.timing)))
     if "safe_action_at_s" in done.record.status:
         print(f"safe action from t = {float(done.record.status['safe_action_at_s']):.6f} s to "
               f"the end: {done.record.status['safe_action_reason']}")
@@ -387,7 +387,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--rate", type=float, help="control rate [Hz], at most 1e5 (default: the "
                                                 "experiment's)")
     run.add_argument("--duration", type=float, help="simulated time [s]")
-    run.add_argument("--timing", choices=None, metavar="lockstep|realtime",
+    run.add_argument("--timing", metavar="lockstep|realtime",
                      help="lockstep (the plant waits for every command; the default of every "
                           "shipped experiment) or realtime (the plant is paced by the wall "
                           "clock and holds the latest command)")

@@ -367,8 +367,3 @@ def timing_lines(timing: dict[str, Any]) -> list[str]:
     lines.append(f"  pacing: {pacing['cpu_s']:.3g} s of CPU over {pacing['wall_s']:.3g} s of "
                  "waiting for deadlines (the callbacks run in the waits included)")
     return lines
-
-
-def print_timing(timing: dict[str, Any]) -> None:
-    """Print `timing_lines`."""
-    print("\n".join(timing_lines(timing)))

@@ -104,6 +104,7 @@ class StateFaults:
         """Real time: which state the controller takes when the state of step k comes: k
         itself, HELD (k is lost) or k - n (k is held back and the one of step k - n, which
         came n periods ago, is taken now). A repeat of a step already decided gives k."""
+        self.last_event = None
         if not self.active:
             return k
         receiver = self._receiver_of(1)  # (decisions only: the messages are not kept here)

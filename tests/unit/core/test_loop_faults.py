@@ -109,6 +109,7 @@ def test_state_decisions_in_real_time_decide_each_step_once() -> None:
                          "controller")
     assert [faults.decide_message(k) for k in range(4)] == [0, 1, -1, -1]
     assert faults.decide_message(3) == 3
+    assert faults.last_event is None  # a repeat reports no event of its own
     assert [e.k for e in faults.events] == [2, 3]
     delay = StateFaults(with_faults("planar_p2p_computed_torque", "delay:state:steps=2"),
                         "controller")

@@ -60,8 +60,9 @@ TARGET, the field after the kind unless it holds ``=``, is the loop topic (``com
 ``state``) of a drop or delay and the node of a freeze or kill; ``p`` is short for
 ``probability``. An option gives the same `FaultSpec` as the YAML mapping with the same
 values (``{kind: drop, topic: command, probability: 0.1, at_s: 0.2, duration_s: 0.1}``),
-and `FaultSpec.to_option` writes a spec back as an option that reads back identical (how a
-runner hands ``--fault`` specs to nodes in other processes).
+and `FaultSpec.to_option` writes a spec back as an option that reads back identical. (A
+runner hands ``--fault`` specs to nodes in other processes as an experiment file,
+`pkm_ros.core.experiment.with_faults`, not as options.)
 """
 
 from __future__ import annotations

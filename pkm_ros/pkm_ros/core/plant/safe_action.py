@@ -365,11 +365,6 @@ class SafeAction:
         self._blend = np.ones(n)  # 1: the unfiltered actuators take the raw estimate
 
     @property
-    def latched_position(self) -> np.ndarray | None:
-        """The encoder position latched at the trip [m or rad] (None before `reset`)."""
-        return None if self._latch is None else self._latch.position.copy()
-
-    @property
     def gravity_feedforward(self) -> np.ndarray | None:
         """G(q_h) [N or N*m] added to every hold command (None before `reset`)."""
         return None if self._latch is None else self._latch.gravity.copy()

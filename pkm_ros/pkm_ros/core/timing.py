@@ -8,9 +8,9 @@ how late the controllers' answers came, in the figures real-time benchmarks repo
 `MicrosecondHistogram` holds the latency distributions both use.
 
 `time.sleep` alone wakes tens to hundreds of microseconds late (timer slack), so `Pacer` sleeps
-until shortly before the deadline and spins the rest. The spin yields the GIL on every iteration:
-the pacing loop runs in its own thread next to an rclpy executor, which a bare busy loop would
-starve for a whole GIL switch interval (5 ms).
+until shortly before the deadline and spins the rest. Both go through the injected ``sleep_s``:
+the plant node passes its executor's ``spin_once``, so the commands' callbacks run inside the
+waits, in the pacing thread itself (the spin calls it with 0 on every iteration).
 
 The per-cycle calls (`Pacer.wait_next`, `MicrosecondHistogram.record`,
 `TimingStats.record_cycle`, `TimingStats.record_arrival`) only do integer arithmetic and

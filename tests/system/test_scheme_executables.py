@@ -103,10 +103,17 @@ def test_an_installed_executable_runs_in_the_ros_graph(ros_domain: int, tmp_path
         while not client.wait_for_services(timeout_sec=0.5):
             assert process.poll() is None, process.communicate()[0].decode()
             assert time.monotonic() < deadline, "npd_controller never offered its parameters"
-        future = client.get_parameters(["scheme"])
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(probe)
-        executor.spin_until_future_complete(future, timeout_sec=10.0)
+        # A request sent before the server has matched our response reader is answered into
+        # the void (a DDS service discovery race), so ask again until the deadline.
+        future = client.get_parameters(["scheme"])
+        executor.spin_until_future_complete(future, timeout_sec=2.0)
+        while future.result() is None:
+            assert process.poll() is None, process.communicate()[0].decode()
+            assert time.monotonic() < deadline, "npd_controller never answered get_parameters"
+            future = client.get_parameters(["scheme"])
+            executor.spin_until_future_complete(future, timeout_sec=2.0)
         assert future.result().values[0].string_value == "npd"
         assert "npd_controller" in probe.get_node_names()
         executor.shutdown()

@@ -31,7 +31,10 @@ def realtime(name: str, rate_hz: float, duration_s: float, *faults: str,
 def test_a_realtime_run_keeps_to_the_wall_clock_and_counts_every_cycle(ros_domain: int,
                                                                         runner) -> None:
     """A 0.3 s planar run at 1 kHz takes at least 0.3 s of wall time in either layout, every
-    step is a cycle or a cycle it skipped, and the histograms and classes add up."""
+    step is a cycle or a cycle it skipped, and the histograms and classes add up: at the
+    plant every step's command came or was lost; at the controller every state the plant
+    published (state 0 and one per cycle but the last) came or was lost, and so did each
+    of the 7 reference chunks (301 points in chunks of 50)."""
     experiment = realtime("planar_p2p_computed_torque", 1000.0, 0.3)
     result = runner(experiment)
     assert result.ok, result.message
@@ -48,6 +51,13 @@ def test_a_realtime_run_keeps_to_the_wall_clock_and_counts_every_cycle(ros_domai
     command = timing["topics"]["command"]
     assert command["received"] + command["lost"] == 300
     assert command["late"] + command["too_late"] <= command["received"]
+    state, reference = timing["topics"]["controller: state"], \
+        timing["topics"]["controller: reference"]
+    assert state["received"] + state["lost"] == timing["cycles"]
+    assert state["received"] >= 1 and state["late"] + state["too_late"] <= state["received"]
+    assert sum(state["latency"]["histogram_us"]) + state["latency"]["overflow"] == \
+        state["received"]
+    assert reference["received"] + reference["lost"] == 7
 
 
 @pytest.mark.parametrize("runner", [run_composed, run_processes])
@@ -56,9 +66,12 @@ def test_a_killed_controller_leaves_the_planar_stage_held(ros_domain: int, tmp_p
     """The controller killed at 0.2 s of a 0.4 s real-time run at 1 kHz (in one process:
     removed from the executor; in its own: SIGKILL), in either layout: the plant's
     watchdog (the robot's 5 ms) trips on a stale command no later than the kill plus its
-    timeout (earlier where this machine's loop already let a command go stale), the safe
-    action holds both sliders within 0.5 mm of where they were at the trip, no end stop is
-    hit, the run ends OK and the bag says when and why."""
+    timeout (earlier where this machine's loop already let a command go stale), no end stop
+    is hit, the run ends OK and the bag says when and why. The safe action stops each slider
+    within 0.5 mm plus its stopping distance at the 40 N limit from its speed at the trip
+    (m v^2 / 2F with m the whole moving mass, 1.632 kg, above either slider's share: a loop
+    that lagged may trip mid-swing), and then holds it: over the last 50 ms both sliders
+    stay within 20 um, slower than 1 mm/s."""
     experiment = realtime("planar_p2p_computed_torque", 1000.0, 0.4, "kill:controller@0.2",
                           directory=tmp_path)
     result = runner(experiment, tmp_path / "bag")
@@ -70,8 +83,13 @@ def test_a_killed_controller_leaves_the_planar_stage_held(ros_domain: int, tmp_p
     # (a real-time bag holds the states the plant published: not those of skipped cycles)
     trip = int(np.searchsorted(record.t_s, at_s - 1e-9))
     assert trip < len(record.t_s) - 10
-    held = record.truth_q[trip:] - record.truth_q[trip]
-    assert np.max(np.abs(held)) < 5e-4
+    moved = np.max(np.abs(record.truth_q[trip:] - record.truth_q[trip]), axis=0)
+    moving_mass_kg, effort_limit_n = 1.632, 40.0  # m1 + m2 + m3 + m4 + mp; planar2dof.yaml
+    stopping_m = moving_mass_kg * record.truth_q_dot[trip] ** 2 / (2 * effort_limit_n)
+    assert np.all(moved < 5e-4 + stopping_m), (moved, record.truth_q_dot[trip])
+    last = record.t_s >= record.t_s[-1] - 0.05
+    assert np.all(np.ptp(record.truth_q[last], axis=0) < 2e-5)
+    assert np.max(np.abs(record.truth_q_dot[last])) < 1e-3
     assert result.timing is not None and result.timing["topics"]["command"]["lost"] >= 200
 
 
@@ -132,7 +150,8 @@ def test_faults_act_on_the_wall_clock(ros_domain: int, tmp_path: Path, write_exp
     each a /pkm/faults message at its stamp: a command drop on commands drawn below p, a
     state drop on states drawn so (never answered), a delay on the commands or the states
     (the answers then arrive more than 3 periods after their state's deadline), a 100 ms
-    freeze on commands of its window."""
+    freeze on commands of its window. At the controller, a dropped state is counted lost, a
+    delayed one too late."""
     start = load_experiment("planar_open_loop_force").trajectory["pose"]
     path = write_experiment("planar_p2p_pid", name="planar_hold_pid",
                             trajectory={"type": "hold", "pose": start})
@@ -152,14 +171,17 @@ def test_faults_act_on_the_wall_clock(ros_domain: int, tmp_path: Path, write_exp
              if draws.decide(k) != k}
     assert acted <= drawn
     command = result.timing["topics"]["command"]
+    state = result.timing["topics"]["controller: state"]
     if not fault.startswith("freeze"):  # (a slow loop may answer nothing in its window)
         assert acted or command["received"] < 5
     if fault.startswith("drop:state"):
         assert not acted & commands  # a lost state is never answered
         assert command["lost"] >= len(acted)
+        assert state["lost"] >= len(acted)
     elif fault.startswith("delay:state"):
         # a state held back is answered (if at all) n periods late, under its own stamp
         assert command["too_late"] >= command["received"] - 1
+        assert state["too_late"] >= state["received"] - 1
     else:  # (a command the plant never took, overwritten in its reader or after the end,
         # is in the bag, recorded at the controller, but was never decided)
         assert acted <= commands & drawn

@@ -448,6 +448,11 @@ class TimingStats:
         elif 5 * latency_ns > self.period_ns:
             arrivals.late += 1
 
+    def received(self, topic: str) -> int:
+        """How many messages of ``topic`` have been recorded (`record_arrival`)."""
+        arrivals = self._topics.get(topic)
+        return 0 if arrivals is None else arrivals.latency.count
+
     def lost(self, topic: str, n: int) -> None:
         """Count n messages of a topic that never came.
 
@@ -545,3 +550,77 @@ class TimingStats:
             "command_age.max": self._command_age_max_steps,
         }
         return {key: _format_diagnostic(value) for key, value in values.items()}
+
+
+class ReceiverArrivals:
+    """Loop-topic arrivals at a node that does not pace the loop (a controller), classed in
+    a `TimingStats` against the plant's deadline grid t0 + k*T.
+
+    The plant starts its clock with the first command and says when (status `plant/timing`,
+    ``t0_monotonic_ns``; CLOCK_MONOTONIC is one clock for every process on the machine), so
+    what came before that (state 0, the first reference chunks) waits here until t0 is
+    known, then is classed with latency 0: it came before its deadline. A message is counted
+    once, under the step it carries (the first of a chunk); one for a step not after the last
+    counted of its topic (a repeat: the plant's warm-up re-sends state 0) is not counted.
+    A new t0 (the plant paused and restarted on a new grid) classes what comes after it.
+    """
+
+    def __init__(self, period_ns: int) -> None:
+        """Set up empty statistics for loop period ``period_ns`` [ns] (> 0).
+
+        Raises:
+            ValueError: If period_ns <= 0.
+        """
+        self.stats = TimingStats(period_ns)
+        self._t0_ns: int | None = None
+        self._before_t0: list[tuple[str, int]] = []
+        self._last_step: dict[str, int] = {}
+
+    @property
+    def t0_ns(self) -> int | None:
+        """The plant's deadline of step 0 [ns of time.monotonic_ns()], None until known."""
+        return self._t0_ns
+
+    def set_t0(self, t0_ns: int) -> None:
+        """Take the plant's deadline of step 0 [ns], and class what came before it."""
+        self._t0_ns = t0_ns
+        for topic, _ in self._before_t0:
+            self.stats.record_arrival(topic, 0)
+        self._before_t0.clear()
+
+    def arrived(self, topic: str, step: int, now_ns: int) -> None:
+        """Count one message of ``topic`` for ``step``, received at ``now_ns`` [ns]."""
+        if step <= self._last_step.get(topic, -1):
+            return
+        self._last_step[topic] = step
+        t0_ns = self._t0_ns
+        if t0_ns is None:
+            self._before_t0.append((topic, step))
+            return
+        self.stats.record_arrival(topic, max(0, now_ns - (t0_ns + step * self.stats.period_ns)))
+
+
+def missing_chunks(chunks: list[tuple[int, int]], n_points: int) -> int:
+    """How many chunks of a stream of ``n_points`` points (steps 0 .. n_points - 1, in
+    chunks of equal length but the last) never came, from those that did.
+
+    Args:
+        chunks: (first step, number of points) of each chunk that came, in any order.
+        n_points: Points the stream covers in all.
+
+    Returns:
+        The chunks of the gaps between (and around) those received, each gap counted in
+        whole chunks of the longest length received; 1 if none came (at least one was
+        lost; with none, their length is unknown).
+    """
+    if not chunks:
+        return 1 if n_points > 0 else 0
+    length = max(n for _, n in chunks)
+    lost, covered = 0, 0
+    for first, n in sorted(chunks):
+        if first > covered:
+            lost += -(-(first - covered) // length)
+        covered = max(covered, first + n)
+    if n_points > covered:
+        lost += -(-(n_points - covered) // length)
+    return lost

@@ -218,6 +218,15 @@ ACK_BUDGET_S = 30.0
 LOST_PARTICIPANT = "lost_participant"
 ACK_BUDGET_AFTER_LOSS_S = 0.2
 
+# the real-time statistics' /diagnostics status (not the node's name: that status ends runs)
+TIMING_STATUS = "plant/timing"
+T0_KEY = "t0_monotonic_ns"  # in TIMING_STATUS: the deadline of step 0 [ns, time.monotonic_ns()]
+# in the real-time end status: the states published for the steps before the last (the
+# controllers count those they never received as lost)
+PUBLISHED_STATES_KEY = "published_states"
+# a real-time controller's last line on stdout: its arrival statistics, for a supervisor
+ARRIVALS_TAG = "pkm-controller-arrivals "
+
 
 def wait_for_acks(publishers: Iterable[Any], budget_s: float) -> None:
     """Wait, within one ``budget_s`` for all of them, until every reader of each publisher

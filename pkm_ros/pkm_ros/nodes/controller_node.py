@@ -12,9 +12,12 @@ the node's name; an experiment with a single controller needs none).
 from __future__ import annotations
 
 import array
+import json
+import time
 from typing import Any
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.parameter import Parameter
@@ -31,9 +34,14 @@ from pkm_ros.core.loop_faults import StateFaults
 from pkm_ros.core.plant.assembly import force_sensor_frames
 from pkm_ros.core.robots import load_robot
 from pkm_ros.core.robots.subset import RobotSubset
+from pkm_ros.core.timing import ReceiverArrivals, missing_chunks
 from pkm_ros.core.types import Measurement, Reference
 from pkm_ros.nodes.common import (
+    ARRIVALS_TAG,
     ERROR,
+    PUBLISHED_STATES_KEY,
+    T0_KEY,
+    TIMING_STATUS,
     Diagnostics,
     LoopPublisher,
     Recording,
@@ -126,6 +134,16 @@ class ControllerNode(ManagedNode):
         self._kill_at_ns = kill_time_ns(experiment, spec.name)
         self._realtime = experiment.timing == "realtime"
         self._held_back: dict[int, Any] = {}  # real time: delayed states by stamp [ns]
+        # real time: the arrivals of the states and references, classed on the plant's grid
+        self._arrivals = ReceiverArrivals(self.period_ns) if self._realtime else None
+        self._arrival_topics: dict[str, Any] | None = None
+        self._arrivals_of = spec.name  # the prefix of its topics' keys
+        self._state_key = f"{spec.name}: state"
+        self._chunks: dict[str, list[tuple[int, int]]] = {}  # topic -> (first step, points)
+        self._n_reference_points = experiment.n_steps + 1
+        if self._realtime:
+            self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.on_plant_timing,
+                                     qos.DIAGNOSTICS)
         self._faults_pub = LoopPublisher(self, Header, topics.FAULTS, qos.LOOP, recording) \
             if self._state_faults.active else None
         self.command_pub = LoopPublisher(self, convert.JointState,
@@ -246,6 +264,9 @@ class ControllerNode(ManagedNode):
             state = self._state_through_faults(state)
             if state is None:
                 return  # lost on its way, or held back: no answer now
+        if self._arrivals is not None:
+            self._arrivals.arrived(self._state_key, state[0] // self.period_ns,
+                                   time.monotonic_ns())
         self._pending = state
         self._try_update()
 
@@ -269,8 +290,59 @@ class ControllerNode(ManagedNode):
         _drop_before(source * self.period_ns, self._held_back)  # their turn will not come
         return taken
 
+    def _chunk_arrived(self, topic: str, msg: convert.JointTrajectory) -> None:
+        """Real time: count a reference chunk, from the deadline of its first point."""
+        if self._arrivals is None:
+            return
+        first = convert.stamp_ns(msg.header.stamp) // self.period_ns
+        key = f"{self._arrivals_of}: {topic}"
+        self._arrivals.arrived(key, first, time.monotonic_ns())
+        self._chunks.setdefault(key, []).append((first, len(msg.points)))
+
+    def on_plant_timing(self, msg: DiagnosticArray) -> None:
+        """Real time: take the plant's deadline of step 0 from its timing status."""
+        assert self._arrivals is not None
+        for status in msg.status:
+            if status.name != TIMING_STATUS:
+                continue
+            for entry in status.values:
+                if entry.key == T0_KEY and int(entry.value) != self._arrivals.t0_ns:
+                    self._arrivals.set_t0(int(entry.value))
+
+    def arrival_topics(self) -> dict[str, Any] | None:
+        """Real time, once the plant has reported the end of the run: this controller's
+        arrivals (`TimingStats.summary`'s ``topics``: received, late, too late, lost, latency
+        from the deadline) of the encoder state and of the reference chunks, keyed
+        ``"NAME: state"``, ``"NAME: reference"`` (and ``"NAME: task reference"``). A state
+        the plant published and this controller never took (overwritten in its reader, or
+        dropped by a fault) is lost; a chunk is lost if its points never came. None in
+        lockstep or before the end."""
+        if self._arrivals is None:
+            return None
+        if self._arrival_topics is None:
+            published = getattr(self, "run_end_values", {}).get(PUBLISHED_STATES_KEY)
+            if published is None:
+                return None
+            stats = self._arrivals.stats
+            stats.lost(self._state_key, max(0, int(published) -
+                                            stats.received(self._state_key)))
+            for key in (f"{self._arrivals_of}: reference",
+                        *([f"{self._arrivals_of}: task reference"]
+                          if self._task_references is not None else [])):
+                stats.lost(key, missing_chunks(self._chunks.get(key, []),
+                                               self._n_reference_points))
+            self._arrival_topics = stats.summary()["topics"]
+        return self._arrival_topics
+
+    def finish_before_exit(self) -> None:
+        """Real time: print the arrivals for a supervising process."""
+        arrivals = self.arrival_topics()
+        if arrivals is not None:
+            print(ARRIVALS_TAG + json.dumps(arrivals), flush=True)
+
     def on_reference(self, msg: convert.JointTrajectory) -> None:
         """Store the chunk's points by stamp."""
+        self._chunk_arrived("reference", msg)
         for t_ns, q, q_dot, q_ddot in convert.chunk_points(msg):
             if t_ns > self._answered_ns:
                 self._references[t_ns] = (q, q_dot, q_ddot)
@@ -279,6 +351,7 @@ class ControllerNode(ManagedNode):
     def on_task_reference(self, msg: convert.JointTrajectory) -> None:
         """Store the task chunk's points by stamp (schemes that use the task reference)."""
         assert self._task_references is not None
+        self._chunk_arrived("task reference", msg)
         for t_ns, X, X_dot, X_ddot in convert.chunk_points(msg):
             if t_ns > self._answered_ns:
                 self._task_references[t_ns] = (X, X_dot, X_ddot)

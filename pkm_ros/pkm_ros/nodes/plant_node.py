@@ -51,6 +51,9 @@ from pkm_ros.nodes.common import (
     ERROR,
     LOST_PARTICIPANT,
     OK,
+    PUBLISHED_STATES_KEY,
+    T0_KEY,
+    TIMING_STATUS,
     WARN,
     Diagnostics,
     LoopPublisher,
@@ -70,8 +73,6 @@ OUTCOME_TAG = "pkm-plant-outcome "
 READERS_AT_EXIT_WAIT_S = 10.0
 # [s] how long a plant that lost a participant waits for the others to read the end and leave
 SURVIVORS_AT_EXIT_WAIT_S = 2.0
-# the real-time statistics' /diagnostics status (not the node's name: that status ends runs)
-TIMING_STATUS = "plant/timing"
 SAFE_ACTION_STATUS = "plant/safe_action"  # the watchdog's trip (WARN), recorded in the bag
 TIMING_REPORT_PERIOD_NS = 1_000_000_000  # 1 Hz, as ros2_control's controller manager
 COMMAND_TOPIC = "command"  # the loop topic whose arrivals the real-time plant classifies
@@ -141,6 +142,7 @@ class PlantNode(ManagedNode):
         self.min_markers_subscribers = declare(self, "min_markers_subscribers", 0, at_least(0))
         self.k = 0
         self._published_k = -1  # the step of the last state published
+        self._states_published = 0  # distinct steps before the last whose state went out
         self.started = False
         # real time: completed when the run may start; the executor's owner then calls
         # run_paced (lockstep: None)
@@ -481,6 +483,7 @@ class PlantNode(ManagedNode):
         # the pacer's grid index 0 is step anchor_k (0; after a pause, the step it paused at)
         anchor_k = self.k
         self._t0_ns = pacer.wait_next().deadline_ns
+        self._report_t0()
         # the run's wall and CPU time count from t0, as its deadlines do
         self._wall_start, self._cpu_start = time.perf_counter(), time.process_time()
         next_report_ns = self._t0_ns + TIMING_REPORT_PERIOD_NS
@@ -494,6 +497,7 @@ class PlantNode(ManagedNode):
                 pacer.start()
                 anchor_k = self.k
                 self._t0_ns = pacer.wait_next().deadline_ns - anchor_k * period_ns
+                self._report_t0()
                 continue
             if wake.missed_cycles:
                 # late: the pacer did not wait, so no callback ran; without a turn of their
@@ -547,7 +551,8 @@ class PlantNode(ManagedNode):
                 print(f"[WARN] [plant]: {message}", file=sys.stderr, flush=True)
             if now_ns >= next_report_ns:
                 next_report_ns += TIMING_REPORT_PERIOD_NS
-                self.diagnostics.report(OK, "timing", timing.diagnostics(),
+                self.diagnostics.report(OK, "timing", {
+                    **timing.diagnostics(), T0_KEY: str(self._t0_ns)},
                                         self.k * period_ns, TIMING_STATUS)
                 if progress is not None:
                     progress(self.k)
@@ -557,6 +562,12 @@ class PlantNode(ManagedNode):
                 timing.lost(COMMAND_TOPIC, self.n_steps - self._answered_steps)
                 timing.record_pacing(pacer)
                 self.finish(OK, "done")
+
+    def _report_t0(self) -> None:
+        """Say when step 0's deadline is (status `plant/timing`), so that the controllers
+        can class their arrivals on the same grid (`pkm_ros.core.timing.ReceiverArrivals`)."""
+        self.diagnostics.report(OK, "timing", {T0_KEY: str(self._t0_ns)},
+                                self.k * self.period_ns, TIMING_STATUS)
 
     def _engage_safe_action(self, reason: str) -> None:
         """The watchdog tripped: latch the safe action at the present encoder reading, and
@@ -596,6 +607,8 @@ class PlantNode(ManagedNode):
         # k is one; a real-time plant that skipped cycles can step over it)
         last, k = self._published_k, self.k
         self._published_k = k
+        if last < k < self.n_steps:
+            self._states_published += 1
         if k // self.clock_every != last // self.clock_every or k >= self.n_steps:
             self.clock_pub.publish(self._clock_cdr.serialize(t_ns))
         if self.joint_states_every and (k // self.joint_states_every !=
@@ -622,6 +635,7 @@ class PlantNode(ManagedNode):
             # real time: the steps a command answered (the others held an older one) and the
             # timing statistics (wall-clock figures: a real-time bag is not reproducible)
             **({"answered_steps": str(self._answered_steps),
+                PUBLISHED_STATES_KEY: str(self._states_published),
                 "timing": json.dumps(self.timing.summary())} if self.timing else {}),
             **({"safe_action_at_s": repr(self._command_watchdog.tripped_at_s),
                 "safe_action_reason": self._command_watchdog.reason}

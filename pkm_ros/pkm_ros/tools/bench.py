@@ -113,8 +113,9 @@ def run_realtime_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | No
     """Run every entry of config/bench.yaml (or those in ``only``) in real time in each layout
     at its rates (the papers'); print and return the deadline statistics
     ``{entry: {layout: {rate_hz: figures}}}``: miss rate, wake-up latency p50/p99/max,
-    command age, command arrivals too late and lost, and the run's outcome. Wall-clock
-    figures: they vary run to run."""
+    command age, command arrivals too late and lost at the plant, state arrivals too late and
+    lost at the controllers, and the run's outcome. Wall-clock figures: they vary run to
+    run."""
     from pkm_ros.tools.cpu_load import cpu_load as busy
     from pkm_ros.tools.graph import run_composed, run_processes
     from pkm_ros.tools.ros_env import DomainLease
@@ -122,7 +123,8 @@ def run_realtime_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | No
     plan = load_yaml(config_dir() / "bench.yaml")
     results: dict[str, Any] = {}
     print(f"{'entry':<24}{'layout':<11}{'rate [Hz]':>10}{'miss %':>8}{'wake p50':>10}"
-          f"{'p99 [us]':>10}{'age':>6}{'too late %':>11}{'lost %':>8}  outcome"
+          f"{'p99 [us]':>10}{'age':>6}{'too late %':>11}{'lost %':>8}"
+          f"{'state too late %':>17}{'state lost %':>13}  outcome"
           + (f" ({cpu_load} busy processes)" if cpu_load else ""))
     with DomainLease(), busy(cpu_load):
         for entry, spec in plan.items():
@@ -141,6 +143,8 @@ def run_realtime_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | No
                           f"{figures['miss_percent']:>8.1f}{figures['wake_p50_us']:>10.0f}"
                           f"{figures['wake_p99_us']:>10.0f}{figures['mean_command_age']:>6.1f}"
                           f"{figures['too_late_percent']:>11.1f}{figures['lost_percent']:>8.1f}"
+                          f"{figures['state_too_late_percent']:>17.1f}"
+                          f"{figures['state_lost_percent']:>13.1f}"
                           f"  {figures['outcome']}")
     return results
 
@@ -151,6 +155,10 @@ def _realtime_figures(result: Any, n_steps: int) -> dict[str, Any]:
     cycles = timing.get("cycles", 0)
     command = timing.get("topics", {}).get("command", {})
     received = command.get("received", 0)
+    states = [arrivals for topic, arrivals in timing.get("topics", {}).items()
+              if topic.endswith(": state")]
+    states_received = sum(s["received"] for s in states)
+    states_sent = states_received + sum(s["lost"] for s in states)
     outcome = "ok" if result.ok else result.message
     return {
         "miss_percent": 100.0 * timing["deadline_misses"] / cycles if cycles else nan,
@@ -161,5 +169,9 @@ def _realtime_figures(result: Any, n_steps: int) -> dict[str, Any]:
         "mean_command_age": timing.get("command_age_steps", {}).get("mean", nan),
         "too_late_percent": 100.0 * command.get("too_late", 0) / received if received else nan,
         "lost_percent": 100.0 * command.get("lost", 0) / n_steps,
+        "state_too_late_percent": 100.0 * sum(s["too_late"] for s in states) / states_received
+        if states_received else nan,
+        "state_lost_percent": 100.0 * sum(s["lost"] for s in states) / states_sent
+        if states_sent else nan,
         "outcome": outcome,
     }

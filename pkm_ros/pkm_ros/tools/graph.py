@@ -25,7 +25,13 @@ from rclpy.parameter import Parameter
 
 from pkm_ros.core.errors import ConfigError
 from pkm_ros.core.experiment import Experiment
-from pkm_ros.nodes.common import EXIT_RUN_FAILED, close_nodes, ros_context, spin_until_done
+from pkm_ros.nodes.common import (
+    ARRIVALS_TAG,
+    EXIT_RUN_FAILED,
+    close_nodes,
+    ros_context,
+    spin_until_done,
+)
 from pkm_ros.nodes.lifecycle import LifecycleDriver
 from pkm_ros.nodes.markers import MARKERS_RATE_HZ
 from pkm_ros.nodes.plant_node import OUTCOME_TAG
@@ -174,6 +180,14 @@ def run_composed(experiment: Experiment, bag: Path | None = None, storage: str =
                                    plant.k)
             level, message, wall, cpu = plant.outcome
             timing = None if plant.timing is None else plant.timing.summary()
+            if timing is not None:
+                killed = {fault.node for fault in experiment.faults if fault.kind == "kill"}
+                for controller in controllers:
+                    if controller.get_name() in killed:
+                        continue  # (out of the executor: it never hears the end)
+                    # its arrival counts are final once it has read the plant's end status
+                    executor.spin_until_future_complete(controller.done, timeout_sec=5.0)
+                    timing["topics"].update(controller.arrival_topics() or {})
             if recorder is not None and recorder.errors:
                 return GraphResult(False, "recorder: " + "; ".join(recorder.errors), wall,
                                    plant.k, cpu, timing)
@@ -254,8 +268,14 @@ def run_processes(experiment: Experiment, bag: Path | None = None, storage: str 
                                outcome.get("steps", -1))
         if not outcome:
             return GraphResult(False, "the plant exited without a final status", float("nan"), -1)
+        timing = outcome.get("timing")
+        if timing is not None:
+            for name in controllers:
+                if name in logs:  # (an external controller's are not ours to read)
+                    timing["topics"].update(
+                        _controller_arrivals(logs[name].decode(errors="replace")))
         return GraphResult(outcome["ok"], outcome["message"], outcome["wall_s"], outcome["steps"],
-                           outcome.get("cpu_s", float("nan")), outcome.get("timing"))
+                           outcome.get("cpu_s", float("nan")), timing)
     finally:
         _stop(processes.values())
         files.close()
@@ -376,6 +396,15 @@ def _exit_reason(name: str, returncode: int, output: bytes, overdue: bool = Fals
     else:
         tail = " | ".join(lines[-last_lines:]) if lines else "no output"
     return f"{name}: {how}: {tail}"
+
+
+def _controller_arrivals(output: str) -> dict[str, Any]:
+    """A real-time controller's arrival statistics (ControllerNode.finish_before_exit), or
+    {} (lockstep, or a controller that died)."""
+    for line in output.splitlines():
+        if line.startswith(ARRIVALS_TAG):
+            return json.loads(line[len(ARRIVALS_TAG):])
+    return {}
 
 
 def _plant_outcome(output: str) -> dict[str, Any]:

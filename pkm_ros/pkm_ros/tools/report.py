@@ -331,13 +331,18 @@ def timing_figures(timing: dict[str, Any]) -> dict[str, Any]:
     """The headline figures of a real-time run's statistics (`TimingStats.summary`), flat:
     what `pkm compare` sets beside the tracking metrics."""
     command = timing.get("topics", {}).get("command", {})
+    states = [arrivals for topic, arrivals in timing.get("topics", {}).items()
+              if topic.endswith(": state")]
     return {"miss_rate": timing["miss_rate"], "missed_cycles": timing["missed_cycles"],
             "wakeup_latency_p99_us": timing["wakeup_latency"]["p99_us"],
             "execution_time_p99_us": timing["execution_time"]["p99_us"],
             "command_age_mean_steps": timing["command_age_steps"]["mean"],
             "command_age_max_steps": timing["command_age_steps"]["max"],
             "commands_late": command.get("late"), "commands_too_late": command.get("too_late"),
-            "commands_lost": command.get("lost")}
+            "commands_lost": command.get("lost"),
+            # (summed over the controllers)
+            "states_too_late": sum(s["too_late"] for s in states) if states else None,
+            "states_lost": sum(s["lost"] for s in states) if states else None}
 
 
 def timing_lines(timing: dict[str, Any]) -> list[str]:
@@ -362,8 +367,8 @@ def timing_lines(timing: dict[str, Any]) -> list[str]:
         latency = arrivals["latency"]
         lines.append(f"  {topic} arrivals: {arrivals['received']} received, {arrivals['late']} "
                      f"late (> 20 % of the period), {arrivals['too_late']} too late (> one "
-                     f"period), {arrivals['lost']} lost; latency from the state's deadline "
-                     f"[us]: p50 {figure(latency['p50_us'])}, p99 {figure(latency['p99_us'])}")
+                     f"period), {arrivals['lost']} lost; latency from the deadline [us]: "
+                     f"p50 {figure(latency['p50_us'])}, p99 {figure(latency['p99_us'])}")
     lines.append(f"  pacing: {pacing['cpu_s']:.3g} s of CPU over {pacing['wall_s']:.3g} s of "
                  "waiting for deadlines (the callbacks run in the waits included)")
     return lines

@@ -9,7 +9,13 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from pkm_ros.core.timing import MicrosecondHistogram, Pacer, TimingStats
+from pkm_ros.core.timing import (
+    MicrosecondHistogram,
+    Pacer,
+    ReceiverArrivals,
+    TimingStats,
+    missing_chunks,
+)
 
 ROS2_CONTROL_KEYS = (
     "periodicity.average", "periodicity.standard_deviation", "periodicity.min",
@@ -274,6 +280,64 @@ def test_arrival_classes_have_exclusive_boundaries_at_20_percent_and_one_period(
     odd.record_arrival("command", 66_666)
     odd.record_arrival("command", 66_667)
     assert odd.summary()["topics"]["command"]["late"] == 1
+
+
+def test_received_counts_the_recorded_arrivals_of_one_topic() -> None:
+    """received() is the number of record_arrival calls for that topic, 0 for one unseen."""
+    stats = TimingStats(100_000)
+    for latency_ns in (0, 50_000, 200_000):
+        stats.record_arrival("state", latency_ns)
+    stats.lost("state", 4)
+    assert (stats.received("state"), stats.received("never")) == (3, 0)
+
+
+def test_receiver_arrivals_wait_for_t0_then_class_on_the_plants_grid() -> None:
+    """At T = 1 ms: what came before t0 is classed on time once t0 is known; after it, a
+    state for step k received at t0 + k*T + 0.3 ms is late, + 1.5 ms too late, + 0.1 ms on
+    time; a repeat of a step, or an older one, is not counted."""
+    arrivals = ReceiverArrivals(1_000_000)
+    assert arrivals.t0_ns is None
+    arrivals.arrived("state", 0, 5_000_000)
+    arrivals.arrived("state", 0, 5_100_000)  # the warm-up's re-send of state 0
+    assert arrivals.stats.received("state") == 0
+    t0_ns = 7_000_000
+    arrivals.set_t0(t0_ns)
+    assert arrivals.t0_ns == t0_ns and arrivals.stats.received("state") == 1
+    arrivals.arrived("state", 1, t0_ns + 1_000_000 + 300_000)
+    arrivals.arrived("state", 2, t0_ns + 2_000_000 + 1_500_000)
+    arrivals.arrived("state", 4, t0_ns + 4_000_000 + 100_000)
+    arrivals.arrived("state", 3, t0_ns + 5_000_000)  # older than one counted: not counted
+    topic = arrivals.stats.summary()["topics"]["state"]
+    assert (topic["received"], topic["late"], topic["too_late"]) == (4, 1, 1)
+    assert topic["latency"]["min_us"] == 0.0 and topic["latency"]["max_us"] == 1_500.0
+
+
+def test_receiver_arrivals_after_a_new_t0_use_the_new_grid() -> None:
+    """A plant that paused restarts its grid: a state received 0.1 ms after its deadline on
+    the new grid is on time, though hours late on the old one; one before its deadline has
+    latency 0."""
+    arrivals = ReceiverArrivals(1_000_000)
+    arrivals.set_t0(0)
+    arrivals.set_t0(3_600_000_000_000)
+    arrivals.arrived("state", 10, 3_600_000_000_000 + 10_000_000 + 100_000)
+    arrivals.arrived("state", 20, 3_600_000_000_000)
+    topic = arrivals.stats.summary()["topics"]["state"]
+    assert (topic["received"], topic["late"], topic["too_late"]) == (2, 0, 0)
+    assert topic["latency"]["min_us"] == 0.0 and topic["latency"]["max_us"] == 100.0
+
+
+def test_missing_chunks_counts_the_gaps_in_whole_chunks() -> None:
+    """Chunks of 50 points over 301 points (7 chunks, the last of 1 point): all received, none
+    missing in any order; without the second and the last, 2; without the first three, 3; a
+    shorter last chunk does not set the length; with none received, at least 1."""
+    chunks = [(50 * i, 50) for i in range(6)] + [(300, 1)]
+    assert missing_chunks(chunks, 301) == 0
+    assert missing_chunks(list(reversed(chunks)), 301) == 0
+    assert missing_chunks([c for c in chunks if c[0] not in (50, 300)], 301) == 2
+    assert missing_chunks(chunks[3:], 301) == 3
+    assert missing_chunks([(300, 1), (0, 50)], 301) == 5
+    assert missing_chunks([], 301) == 1
+    assert missing_chunks([], 0) == 0
 
 
 def test_lost_messages_add_up_per_topic() -> None:

@@ -7,6 +7,10 @@ every change; they are those of the scheme in force from t = 0 (an experiment's 
 to other schemes take theirs from the experiment). An experiment with several controllers
 (``controllers:``) runs one node per entry; ``controller_name`` picks the entry (by default
 the node's name; an experiment with a single controller needs none).
+
+In real time it answers the newest state it has and classes the arrivals of the states and
+of the reference chunks on the plant's deadline grid (`arrival_topics`), which the plant
+announces in its ``plant/timing`` status.
 """
 
 from __future__ import annotations

@@ -72,17 +72,21 @@ def test_bad_commands_are_held_and_reported(ros_domain: int) -> None:
 
 class NamedController(Node):
     """Answers every state for the actuators ``names`` (in that order) with ``force(name)``
-    [N]; optionally adds an actuator the robot does not have, or sets one twice."""
+    [N]; optionally adds an actuator the robot does not have, or sets one twice (on every
+    step, or only on the steps ``extra_on``)."""
 
     def __init__(self, context: Context, node_name: str, names: list[str],
-                 force: dict[str, float], extra: str = "") -> None:
+                 force: dict[str, float], extra: str = "",
+                 extra_on: frozenset[int] | None = None) -> None:
         super().__init__(node_name, context=context)
-        self.names, self.force, self.extra = names, force, extra
+        self.names, self.force, self.extra, self.extra_on = names, force, extra, extra_on
         self.pub = self.create_publisher(JointState, topics.command_topic("effort"), 10)
         self.create_subscription(JointState, topics.ENCODER_STATE, self.on_state, 10)
 
     def on_state(self, msg: JointState) -> None:
-        names = self.names + ([self.extra] if self.extra else [])
+        step = (msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec) // 500_000  # 2 kHz
+        extra = self.extra and (self.extra_on is None or step in self.extra_on)
+        names = self.names + ([self.extra] if extra else [])
         command = JointState(header=msg.header, name=names)
         command.effort = [self.force.get(n, 0.0) for n in names]
         self.pub.publish(command)
@@ -141,6 +145,17 @@ def test_unknown_joint_names_are_rejected_and_held(ros_domain: int) -> None:
     assert plant.outcome is not None and plant.outcome[1] == "done"
     assert plant.rejected_commands == 10
     np.testing.assert_allclose(plant.plant.truth().actuator_effort, [0.0, 0.0], atol=0)
+
+
+def test_one_bad_message_of_a_controller_is_rejected_not_a_second_claim(ros_domain: int) -> None:
+    """A controller that names (d1, d3) and, at steps 3 and 6, (d1, d3, wrist): those two
+    messages are rejected and held, and the run goes on to its end (not "claimed by two
+    controllers")."""
+    plant = run_plant_with(ros_domain, [
+        lambda c: NamedController(c, "slip", ["d1", "d3"], FORCE, extra="wrist",
+                                  extra_on=frozenset({3, 6}))])
+    assert plant.outcome is not None and plant.outcome[1] == "done", plant.outcome
+    assert plant.rejected_commands == 2
 
 
 def test_a_joint_claimed_by_two_controllers_is_refused(ros_domain: int) -> None:

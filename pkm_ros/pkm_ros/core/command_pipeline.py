@@ -98,8 +98,11 @@ class CommandAssembler:
 
     def claim(self, names: tuple[str, ...]) -> str:
         """"" or the conflict of the claim ``names`` with one seen before: an actuator two
-        controllers command."""
-        if names in self._indices:
+        controllers command. Names with an unknown or repeated actuator are no claim (`add`
+        rejects that message): a controller's one bad message must not read as a second
+        controller."""
+        if names in self._indices or len(set(names)) != len(names) or \
+                any(name not in self._index for name in names):
             return ""
         for other in self._indices:
             shared = [n for n in names if n in other]

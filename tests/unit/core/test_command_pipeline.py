@@ -86,3 +86,19 @@ def test_assembler_finds_two_controllers_claiming_one_actuator() -> None:
     assembler = CommandAssembler(("d1", "d3"))
     assembler.add(("d1",), np.zeros(1), np.zeros(2))
     assert assembler.claim(("d1",)) == "" and assembler.claim(("d3",)) == ""
+
+
+def test_a_bad_message_of_a_known_controller_is_no_second_claim() -> None:
+    """After the claim (d1, d3), a message naming (d1, wrist) or (d1, d1) is no conflict: it
+    is rejected by add, d1 and d3 held at the fallback."""
+    from pkm_ros.core.command_pipeline import CommandAssembler
+
+    assembler = CommandAssembler(("d1", "d3"))
+    fallback = np.array([0.5, -0.5])
+    assembler.add(("d1", "d3"), np.zeros(2), fallback)
+    for bad in (("d1", "wrist"), ("d1", "d1")):
+        assert assembler.claim(bad) == ""
+        assembler.start()
+        assert assembler.add(bad, np.ones(2), fallback)
+        np.testing.assert_array_equal(assembler.values[:1], [0.5])
+    assert assembler.rejected == 2

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import re
 import shutil
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -229,3 +230,39 @@ def test_the_cli_report_of_a_foreign_run_is_labelled_end_to_end(
                                  "recorded")
     assert "\nrejected commands: 0\n" in out.stdout
     assert PAPER_TITLE not in out.stdout
+
+
+def copy_without(source: Path, bag: Path, dropped: set[str],
+                 keep: Callable[[str, int], bool] = lambda topic, t_ns: True) -> Path:
+    """A copy of ``source`` without the topics ``dropped`` (and without the messages ``keep``
+    refuses), its custom data kept."""
+    from pkm_ros.bags import open_bag
+    from pkm_ros.bags.contents import bag_topics, iter_raw
+    from pkm_ros.bags.reader import custom_data
+
+    with open_bag(bag, "mcap", "none", custom_data(source)) as writer:
+        ids = {t.name: writer.add_topic(t.name, t.msgtype) for t in bag_topics(source)
+               if t.name not in dropped}
+        for topic, t_ns, raw in iter_raw(source, set(ids)):
+            if keep(topic, t_ns):
+                writer.write(ids[topic], t_ns, raw)
+    return bag
+
+
+def test_a_bag_without_commands_is_an_error_not_a_metrics_table(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The reference bag without its command topic (a recorder that never heard the
+    controller): report says the bag holds no commands and exits 1; with the commands of
+    some steps removed, it says how many states have none."""
+    from pkm_interfaces_py import topics
+
+    status, out = report(copy_without(REFERENCE, tmp_path / "none",
+                                      {topics.command_topic("effort")}), capsys)
+    assert status == 1
+    assert any(line.startswith("pkm: the bag holds no commands") for line in out.splitlines())
+    command = topics.command_topic("effort")
+    status, out = report(copy_without(
+        REFERENCE, tmp_path / "some", set(),
+        lambda topic, t_ns: topic != command or t_ns not in (5_000_000, 10_000_000)), capsys)
+    assert "pkm: 2 of the 100 recorded states that had an answer have no command in the bag" \
+        in out.splitlines(), out

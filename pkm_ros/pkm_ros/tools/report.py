@@ -289,11 +289,14 @@ def report(bag: Path, metrics_json: Path | None = None, plot: Path | None = None
     metrics it cannot give and why; its JSON then has a ``partial`` entry saying the same.
 
     Returns:
-        0, or 1 when the recorded run had stopped on an error or its recorder reported
-        missing messages (custom data ``pkm/recording_errors``).
+        0, or 1 when the recorded run had stopped on an error, its recorder reported
+        missing messages (custom data ``pkm/recording_errors``) or the bag holds no command.
     """
     import tempfile
 
+    import numpy as np
+
+    from pkm_interfaces_py import topics
     from pkm_ros.bags.contents import bag_experiment
     from pkm_ros.bags.reader import custom_data, read_record
     from pkm_ros.core.robots import load_robot
@@ -323,8 +326,16 @@ def report(bag: Path, metrics_json: Path | None = None, plot: Path | None = None
               "ended?)")
     elif level != "OK":
         print(f"pkm: the recorded run stopped: {record.status.get('message', 'no message')}")
+    commanded = int(np.count_nonzero(~np.isnan(record.command).all(axis=1)))
+    if commanded == 0:
+        print(f"pkm: the bag holds no commands ({topics.command_topic(robot.command_kind)} "
+              "or its forward-command topic): its metrics are those of an unknown input")
+    elif experiment.timing == "lockstep" and commanded < len(record.t_s) - 1:
+        # (in lockstep every state but the last is answered before the next)
+        print(f"pkm: {len(record.t_s) - 1 - commanded} of the {len(record.t_s) - 1} recorded "
+              "states that had an answer have no command in the bag")
     print_metrics(experiment, trajectory, record, metrics_json, plot, "the bag", paper_withheld)
-    return 1 if level not in (None, "OK") or recording_errors else 0
+    return 1 if level not in (None, "OK") or recording_errors or commanded == 0 else 0
 
 
 def timing_figures(timing: dict[str, Any]) -> dict[str, Any]:

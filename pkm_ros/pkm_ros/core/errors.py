@@ -23,3 +23,8 @@ class GainError(ConfigError):
 
 class RatingError(PkmError):
     """An actuator exceeded a continuous rating (speed, current, voltage) under ``stop``."""
+
+
+class RunStoppedError(PkmError):
+    """A run ended on an error (a node died, the plant failed) before it recorded anything
+    its results could come from; the message is the run's reason."""

@@ -30,6 +30,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
 import os
 import sys
 import tempfile
@@ -49,7 +50,7 @@ from pkm_ros.core.config import (
     named,
     remove_empty,
 )
-from pkm_ros.core.errors import ConfigError, PkmError
+from pkm_ros.core.errors import ConfigError, PkmError, RunStoppedError
 
 if TYPE_CHECKING:
     from pkm_ros.core.experiment import Experiment
@@ -145,9 +146,11 @@ def _run(args: argparse.Namespace) -> int:
     external = ", ".join(args.external_controller)
     driver = f"driven by {external}" if external else experiment.scheme
     timing = "real time, " if experiment.timing == "realtime" else ""
+    ran = f"{done.steps} steps in {done.wall_s:.3f} s wall (real-time factor " \
+          f"{done.real_time_factor:.2f})" if done.steps >= 0 and math.isfinite(done.wall_s) \
+        else "steps and wall time unknown (no outcome from the plant)"
     print(f"{experiment.name}: {done.run.robot.name}, {driver}, "
-          f"{experiment.rate_hz:g} Hz, {args.layout} layout, {timing}{done.steps} steps in "
-          f"{done.wall_s:.3f} s wall (real-time factor {done.real_time_factor:.2f})"
+          f"{experiment.rate_hz:g} Hz, {args.layout} layout, {timing}{ran}"
           + (f", {args.cpu_load} busy processes beside it" if args.cpu_load else ""))
     for fault in experiment.faults:
         print(f"fault: {fault.describe()} (seed {experiment.fault_seed})")
@@ -527,6 +530,9 @@ def main(argv: list[str] | None = None) -> int:
         sys.stdout = guard  # type: ignore[assignment]
     try:
         status = args.handler(args)
+    except RunStoppedError as error:
+        print(f"pkm: run stopped: {error}", file=sys.stderr)
+        status = 1
     except PkmError as error:
         print(f"pkm: error: {error}", file=sys.stderr)
         status = 2

@@ -290,8 +290,11 @@ def _bring_up(processes: dict[str, subprocess.Popen[bytes]], order: list[str],
     from rclpy.executors import SingleThreadedExecutor
 
     def gone(name: str) -> str | None:
-        code = processes[name].poll()
-        return None if code is None else f"exited with status {code}"
+        # any node's death, not only the one being driven: a plant killed while the others
+        # configure would otherwise be noticed only at its own turn, seconds later
+        dead = [f"{other} exited with status {code}" for other, process in processes.items()
+                if (code := process.poll()) is not None]
+        return "; ".join(dead) or None
 
     with ros_context() as context:
         runner = Node("pkm_graph", context=context)

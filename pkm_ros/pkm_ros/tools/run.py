@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from pkm_ros.core.config import check_new_directory, named, node_name
-from pkm_ros.core.errors import ConfigError, PkmError
+from pkm_ros.core.errors import ConfigError, PkmError, RunStoppedError
 from pkm_ros.core.experiment import Experiment, check_run_fits
 from pkm_ros.core.record import RunRecord
 from pkm_ros.core.simulate import RunObjects, build_run, simulate
@@ -73,6 +73,8 @@ def execute(experiment: Experiment, layout: str = "composed", bag: Path | None =
             (which records none), a run predicted to fill more than half of the available
             memory (`check_run_fits`, in every layout) or a bag directory that exists or
             cannot be created, before anything is written.
+        RunStoppedError: A ROS run that failed and left a bag with no states to read (a node
+            died before step 0).
     """
     if layout not in LAYOUTS:
         raise PkmError(f"unknown layout '{layout}' (expected one of {', '.join(LAYOUTS)})")
@@ -103,7 +105,7 @@ def execute(experiment: Experiment, layout: str = "composed", bag: Path | None =
         return Execution(run, record, ok, record.status.get("message", ""),
                          int(record.status.get("steps", len(record.t_s) - 1)), wall, None,
                          experiment.period_s)
-    from pkm_ros.bags.reader import read_record
+    from pkm_ros.bags.reader import BagError, read_record
     from pkm_ros.tools.graph import run_composed, run_processes
     from pkm_ros.tools.ros_env import DomainLease
 
@@ -117,6 +119,13 @@ def execute(experiment: Experiment, layout: str = "composed", bag: Path | None =
             result = run_processes(experiment, bag, storage=storage, compression=compression,
                                    external_controllers=external_controllers)
     progress.close()
-    record = read_record(bag, run.robot.task_names, run.robot.command_kind)
+    try:
+        record = read_record(bag, run.robot.task_names, run.robot.command_kind)
+    except BagError as error:
+        if result.ok:
+            raise
+        # (a node that died before step 0: its reason, not the empty bag's, is the news)
+        raise RunStoppedError(f"{result.message} (bag written so far: {bag}: {error})") \
+            from None
     return Execution(run, record, result.ok, result.message, result.steps, result.wall_s, bag,
                      experiment.period_s, result.timing)

@@ -322,8 +322,10 @@ def report(bag: Path, metrics_json: Path | None = None, plot: Path | None = None
         print(f"pkm: the bag misses messages: {recording_errors}")
     level = record.status.get("level")
     if level is None:
-        print("pkm: the bag holds no end-of-run status (its recorder stopped before the run "
-              "ended?)")
+        # (the recorder, the plant or the whole graph may have stopped first: the bag alone
+        # cannot say which, unless the recorder saw the plant go, in its errors above)
+        print("pkm: the bag holds no end-of-run status: the recording stopped before the run "
+              "ended" + (" (see the errors above)" if recording_errors else ""))
     elif level != "OK":
         print(f"pkm: the recorded run stopped: {record.status.get('message', 'no message')}")
     commanded = int(np.count_nonzero(~np.isnan(record.command).all(axis=1)))

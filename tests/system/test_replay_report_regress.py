@@ -241,13 +241,15 @@ def _bad_bag(kind: str, recorded: Path, tmp_path: Path) -> Path:
 
 @pytest.mark.parametrize("kind, message", [
     ("missing", "bag not found"), ("not a directory", "is not a rosbag2 bag"),
-    ("truncated", "cannot read bag"), ("corrupt chunk", "is damaged"),
+    ("truncated", "keeps its complete chunks: `python -m pkm_ros.bags.recovery reindex"),
+    ("corrupt chunk", "is damaged"),
     ("unclosed", "was not closed"),
 ])
 @pytest.mark.parametrize("command", ["report", "replay", "regress"])
 def test_bad_bags_are_one_line_errors(recorded: Path, tmp_path: Path, ros_domain: int, capfd,
                                       command: str, kind: str, message: str) -> None:
-    """A missing, non-bag, truncated, corrupt or unclosed bag: one line, exit 2, no traceback."""
+    """A missing, non-bag, truncated, corrupt or unclosed bag: one line, exit 2, no traceback
+    (for a truncated or unclosed one, saying how to recover it)."""
     from pkm_ros.tools.cli import main
 
     bag = _bad_bag(kind, recorded, tmp_path)

@@ -51,7 +51,8 @@ def open_reader(path: Path) -> Reader:
         reader.open()
     except Exception as error:  # rosbags raises several unrelated types for broken bags
         message = " ".join(str(error).split())
-        raise BagError(f"cannot read bag {path}: {message}") from None
+        raise BagError(f"cannot read bag {path}: {message} (a bag cut short keeps its "
+                       f"complete chunks: `{REINDEX_HINT} {path}`)") from None
     return reader
 
 

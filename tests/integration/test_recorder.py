@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -67,6 +68,38 @@ def wait_for_subscriber(publisher, timeout_s: float = 20.0) -> None:
         time.sleep(0.02)
 
 
+def wait_for_on_disk(count_on_disk: Callable[[], int], count: int,
+                     timeout_s: float = 30.0) -> None:
+    """Wait until the recorder's file holds ``count`` messages (its flush timer, 0.2 s, runs
+    behind the publisher by however long a loaded machine makes it)."""
+    deadline = time.monotonic() + timeout_s
+    while count_on_disk() < count:
+        assert time.monotonic() < deadline, f"only {count_on_disk()} of {count} flushed"
+        time.sleep(0.05)
+
+
+def mcap_on_disk(bag: Path) -> int:
+    """Messages in the complete chunks of the bag's MCAP file so far (0 before it exists)."""
+    from pkm_ros.bags.recovery import scan_mcap
+
+    files = list(bag.glob("*.mcap"))
+    return scan_mcap(files[0]).message_count if files else 0
+
+
+def sqlite_on_disk(bag: Path) -> int:
+    """Rows committed to the bag's sqlite3 file so far (0 before it exists)."""
+    import sqlite3
+
+    files = list(bag.glob("*.db3"))
+    if not files:
+        return 0
+    try:
+        with contextlib.closing(sqlite3.connect(f"file:{files[0]}?mode=ro", uri=True)) as db:
+            return int(db.execute("SELECT COUNT(*) FROM messages").fetchone()[0])
+    except sqlite3.OperationalError:  # (the table not yet created, or the file locked)
+        return 0
+
+
 def independent_count(mcap: Path) -> int:
     """Messages the mcap package's streaming reader yields before the file's damaged end."""
     from mcap.exceptions import McapError
@@ -93,7 +126,7 @@ def test_sigkill_leaves_the_bag_readable_up_to_its_last_complete_chunk(tmp_path:
         with publisher_node(ros_domain) as publisher:
             wait_for_subscriber(publisher)
             publish_states(publisher, 0, 3000)
-            time.sleep(1.5)  # the recorder's flush period (0.2 s) passes: all 3000 on disk
+            wait_for_on_disk(lambda: mcap_on_disk(bag), 3000)  # its flush timer: 0.2 s
             publish_states(publisher, 3000, 3000)  # then killed while these arrive
             os.kill(recorder.pid, signal.SIGKILL)
             recorder.wait(timeout=10)
@@ -134,7 +167,7 @@ def test_sigkill_of_a_sqlite3_recorder_keeps_its_committed_rows(tmp_path: Path,
         with publisher_node(ros_domain) as publisher:
             wait_for_subscriber(publisher)
             publish_states(publisher, 0, 1500)
-            time.sleep(1.5)
+            wait_for_on_disk(lambda: sqlite_on_disk(bag), 1500)
             os.kill(recorder.pid, signal.SIGKILL)
             recorder.wait(timeout=10)
     finally:

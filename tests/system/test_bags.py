@@ -153,11 +153,18 @@ def test_refresh_script_regenerates_a_bag_that_regresses(tmp_path: Path, ros_dom
 
 
 def test_bench_reports_the_composed_layout_with_and_without_recording(ros_domain: int) -> None:
-    """`pkm bench` measures composed_recording beside composed, in the documented JSON shape."""
+    """`pkm bench` measures composed_recording beside composed, in the documented JSON shape,
+    each step split into plant, controller and transport and glue, the composed layout's
+    beside its measured floor."""
     from pkm_ros.tools.bench import run_bench
 
     figures = run_bench(duration_s=0.02, rates_hz=(2000.0,),
-                        layouts=("composed", "composed_recording"), only=("planar2dof",))
+                        layouts=("core", "composed", "composed_recording"), only=("planar2dof",))
     for layout in ("composed", "composed_recording"):
         entry = figures["planar2dof"][layout]["2000"]
         assert entry["real_time_factor"] > 0 and entry["steps_per_s"] > 0, entry
+        # the step's split adds up, the plant and controller costs taken from the core row
+        assert entry["plant_step_us"] == figures["planar2dof"]["core"]["2000"]["plant_step_us"]
+        assert abs(entry["plant_step_us"] + entry["controller_update_us"] +
+                   entry["transport_glue_us"] - 1e6 / entry["steps_per_s"]) < 1e-6
+    assert figures["planar2dof"]["composed"]["2000"]["floor_round_trip_us"] > 0

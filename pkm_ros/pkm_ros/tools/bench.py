@@ -6,7 +6,10 @@ to an MCAP bag in a temporary directory: the cost of recording) and ``processes`
 process per node). All runs of one invocation share
 the machine's state, so compare ratios within one run. Wall time of a ROS layout is the
 plant's own measurement from its first to its last step (discovery excluded). The core entry
-also reports the median per-step cost of the plant and the controller.
+also reports the median per-step cost of the plant and the controller; every layout's step
+is split into plant, controller and the rest (the core loop's glue; over ROS, transport and
+glue), the ROS layouts' beside the floor of an empty lockstep round trip in that layout
+(`pkm_ros.tools.floor_bench`), measured once per invocation.
 """
 
 from __future__ import annotations
@@ -49,6 +52,24 @@ def _core(experiment: Experiment) -> dict[str, float]:
             "controller_update_us": statistics.median(controller_us)}
 
 
+def step_breakdown(steps_per_s: float, plant_us: float, controller_us: float
+                   ) -> dict[str, float]:
+    """One step's wall time [us] and what remains of it beyond the plant's and the
+    controllers' own costs (glue, and over ROS the transport) [us]."""
+    step_us = 1e6 / steps_per_s
+    return {"step_us": step_us, "transport_glue_us": step_us - plant_us - controller_us}
+
+
+def _breakdown_note(figures: dict[str, float], layout: str) -> str:
+    rest = "glue" if layout == "core" else "transport and glue"
+    note = (f"step {figures['step_us']:.0f} us = plant {figures['plant_step_us']:.0f} + "
+            f"controller {figures['controller_update_us']:.0f} + {rest} "
+            f"{figures['transport_glue_us']:.0f}")
+    if "floor_round_trip_us" in figures:
+        note += f" (floor {figures['floor_round_trip_us']:.0f})"
+    return note
+
+
 def graph_figures(experiment: Experiment, layout: str) -> dict[str, float]:
     """Real-time factor and steps/s of one ROS-layout run (or its error)."""
     import tempfile
@@ -76,13 +97,23 @@ def run_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None
               only: tuple[str, ...] = ()) -> dict[str, Any]:
     """Measure every entry of config/bench.yaml (or those named in ``only``); print a table;
     return ``{entry: {layout: {rate_hz: {"real_time_factor": ..., "steps_per_s": ...}}}}``
-    (an entry is a robot, or robot/scheme where a robot has several)."""
+    (an entry is a robot, or robot/scheme where a robot has several). Where the core layout
+    was measured, each layout's figures also hold its step's breakdown (`step_breakdown`:
+    ``step_us``, ``plant_step_us``, ``controller_update_us``, ``transport_glue_us``), and a
+    ROS layout's the floor of its empty round trip (``floor_round_trip_us``)."""
+    from pkm_ros.tools.floor_bench import round_trip_floor_us
     from pkm_ros.tools.ros_env import DomainLease
 
     plan = load_yaml(config_dir() / "bench.yaml")
     results: dict[str, Any] = {}
-    print(f"{'entry':<24}{'layout':<19}{'rate [Hz]':>10}{'steps/s':>11}{'RTF':>8}  notes")
+    print(f"{'entry':<24}{'layout':<19}{'rate [Hz]':>10}{'steps/s':>11}{'RTF':>8}  notes "
+          "[us per step]")
     with DomainLease():
+        floors = {layout: round_trip_floor_us(layout) for layout in ("composed", "processes")
+                  if layout in layouts}
+        for layout, floor in floors.items():
+            print(f"{'(floor)':<24}{layout:<19}{'':>10}{1e6 / floor:>11.0f}{'':>8}  empty "
+                  f"lockstep round trip, raw bytes: {floor:.0f} us")
         for robot, entry in plan.items():
             if only and robot not in only:
                 continue
@@ -93,10 +124,17 @@ def run_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | None = None
                     figures = _core(experiment) if layout == "core" else \
                         graph_figures(experiment, layout)
                     results.setdefault(robot, {}).setdefault(layout, {})[str(int(rate))] = figures
+                    core = results[robot].get("core", {}).get(str(int(rate)))
                     notes = ""
-                    if "plant_step_us" in figures:
-                        notes = (f"plant {figures['plant_step_us']:.0f} us/step, controller "
-                                 f"{figures['controller_update_us']:.0f} us/update")
+                    if core is not None and "error" not in figures:
+                        plant_us, controller_us = core["plant_step_us"], \
+                            core["controller_update_us"]
+                        figures.update(plant_step_us=plant_us, controller_update_us=controller_us,
+                                       **step_breakdown(figures["steps_per_s"], plant_us,
+                                                        controller_us))
+                        if layout in floors:
+                            figures["floor_round_trip_us"] = floors[layout]
+                        notes = _breakdown_note(figures, layout)
                     composed = results[robot].get("composed", {}).get(str(int(rate)))
                     if layout == "composed_recording" and composed and "error" not in figures:
                         cost = 1.0 - figures["real_time_factor"] / composed["real_time_factor"]

@@ -375,6 +375,15 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
+    except RuntimeError as error:
+        # SIGTERM (docker stop, compose down) shuts the context down from rclpy's signal
+        # handler; a callback caught in the middle then fails on the invalid context
+        # (RCLError). That is the stop asked for, not a crash.
+        if rclpy.ok():
+            raise
+        print(f"{sys.argv[0].rsplit('/', 1)[-1]}: stopped by a signal ({error})",
+              file=sys.stderr)
+        return 0
     finally:
         # Tear down in dependency order, each step while the next still exists: the executor
         # (it holds the node's callbacks), then the node, then the context.

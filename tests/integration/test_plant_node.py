@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 
 import numpy as np
@@ -307,3 +308,35 @@ def test_a_participant_that_announces_liveliness_is_awaited(ros_domain: int) -> 
             rclpy.try_shutdown(context=plant_context)
             rclpy.try_shutdown(context=user_context)
     assert started == {True: False, False: True}
+
+
+def test_a_plant_that_cannot_start_says_what_it_waits_for(
+        ros_domain: int, monkeypatch, capfd) -> None:
+    """A plant declared to wait for one state reader, with none there, does not start, and
+    says so in its log at the report period (shortened to 0.2 s here): "not started after
+    ... waiting for: state readers 0 of 1"; once a reader comes, nothing blocks it."""
+    import pkm_ros.nodes.plant_node as plant_node
+
+    monkeypatch.setattr(plant_node, "START_WAIT_REPORT_PERIOD_S", 0.2)
+    context = Context()
+    rclpy.init(context=context, domain_id=ros_domain)
+    try:
+        plant = PlantNode(context=context, parameter_overrides=[
+            Parameter("experiment", value=EXPERIMENT), Parameter("duration_s", value=0.005),
+            Parameter("min_state_subscribers", value=1)])
+        executor = EventsExecutor(context=context)
+        executor.add_node(plant)
+        executor.spin_until_future_complete(plant.done, timeout_sec=1.0)
+        assert not plant.started
+        assert plant._start_blockers() == ["state readers 0 of 1"]
+        reader = Node("reader", context=context)
+        reader.create_subscription(JointState, topics.ENCODER_STATE, lambda msg: None, 10)
+        deadline = time.monotonic() + 10.0
+        while plant._start_blockers() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        assert plant._start_blockers() == []
+        reader.destroy_node()
+        plant.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+    assert "waiting for: state readers 0 of 1" in capfd.readouterr().err

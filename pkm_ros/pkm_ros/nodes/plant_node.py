@@ -74,6 +74,7 @@ READERS_AT_EXIT_WAIT_S = 10.0
 # [s] how long a plant that lost a participant waits for the others to read the end and leave
 SURVIVORS_AT_EXIT_WAIT_S = 2.0
 SAFE_ACTION_STATUS = "plant/safe_action"  # the watchdog's trip (WARN), recorded in the bag
+START_WAIT_REPORT_PERIOD_S = 10.0  # [s] how often a plant not yet started says why
 TIMING_REPORT_PERIOD_NS = 1_000_000_000  # 1 Hz, as ros2_control's controller manager
 COMMAND_TOPIC = "command"  # the loop topic whose arrivals the real-time plant classifies
 # a late real-time plant gives the executor's callbacks 1/CALLBACK_SHARE_WHEN_LATE of a period
@@ -144,6 +145,8 @@ class PlantNode(ManagedNode):
         self._published_k = -1  # the step of the last state published
         self._states_published = 0  # distinct steps before the last whose state went out
         self.started = False
+        self._waiting_since_s = time.monotonic()
+        self._next_wait_report_s = self._waiting_since_s + START_WAIT_REPORT_PERIOD_S
         # real time: completed when the run may start; the executor's owner then calls
         # run_paced (lockstep: None)
         self.realtime = experiment.timing == "realtime"
@@ -240,7 +243,7 @@ class PlantNode(ManagedNode):
         # our nodes announce themselves once they see this plant alive (announce_and_watch):
         # the run starts when these have, so a plant dying at any step is seen by every one
         # (a foreign participant need not announce itself; one that does is awaited too:
-        # `_participants_ready`)
+        # `_start_blockers`)
         self._awaited = declare(self, "awaited_participants", [], node_names,
                                 "participants whose liveliness the run waits for")
         self.lost_participant: str | None = None
@@ -282,15 +285,14 @@ class PlantNode(ManagedNode):
             return
         now = time.monotonic()
         if not self.started:
-            if self.state_pub.publisher.get_subscription_count() >= \
-                    self.min_state_subscribers and \
-                    self.diagnostics.publisher.get_subscription_count() >= \
-                    self.min_diagnostics_subscribers and \
-                    self._joint_states_pub.get_subscription_count() >= \
-                    self.min_joint_states_subscribers and \
-                    self._markers_subscribers() >= self.min_markers_subscribers and \
-                    (self._recording is None or self._recording.ready()) and \
-                    self._participants_ready():
+            blockers = self._start_blockers()
+            if blockers and now >= self._next_wait_report_s:
+                # said at a low rate, in the log only (a bag's bytes must not depend on it)
+                self._next_wait_report_s = now + START_WAIT_REPORT_PERIOD_S
+                self.get_logger().warning(
+                    f"not started after {now - self._waiting_since_s:.0f} s, waiting for: "
+                    + "; ".join(blockers))
+            if not blockers:
                 self.started = True
                 self._wall_start = time.perf_counter()
                 self._cpu_start = time.process_time()
@@ -316,22 +318,40 @@ class PlantNode(ManagedNode):
             self.state_pub.publish(self._state_data)
 
     def activate(self) -> None:
-        """The run starts, or goes on, from now: no timeout counts the inactive time."""
+        """The run starts, or goes on, from now: no timeout counts the inactive time (nor
+        does the wait before step 0)."""
         self._last_progress = time.monotonic()
+        if not self.started:
+            self._waiting_since_s = self._last_progress
+            self._next_wait_report_s = self._last_progress + START_WAIT_REPORT_PERIOD_S
 
     def _markers_subscribers(self) -> int:
         pub = self._markers_pub
         return 0 if pub is None else pub.publisher.get_subscription_count()
 
-    def _participants_ready(self) -> bool:
-        """Every awaited participant is alive, and so is every other one that announces its
-        liveliness (a publisher on its alive topic): a node this plant never saw alive could
-        die unseen, caught only by the command timeout."""
-        for name, alive in self._alive.items():
-            if not alive and (name in self._awaited or
-                              self.count_publishers(topics.alive_topic(name))):
-                return False
-        return True
+    def _start_blockers(self) -> list[str]:
+        """What the run still waits for before step 0, each a few words (none: it starts):
+        the declared readers of the state, /diagnostics, /joint_states and the markers, the
+        in-process recorder, and the participants not yet seen alive: every awaited one, and
+        every other one that announces its liveliness (a publisher on its alive topic), since
+        a node this plant never saw alive could die unseen, caught only by the command
+        timeout."""
+        blockers = [f"{what} {have} of {need}" for what, have, need in (
+            ("state readers", self.state_pub.publisher.get_subscription_count(),
+             self.min_state_subscribers),
+            ("/diagnostics readers", self.diagnostics.publisher.get_subscription_count(),
+             self.min_diagnostics_subscribers),
+            ("/joint_states readers", self._joint_states_pub.get_subscription_count(),
+             self.min_joint_states_subscribers),
+            ("marker readers", self._markers_subscribers(), self.min_markers_subscribers))
+            if have < need]
+        if self._recording is not None and not self._recording.ready():
+            blockers.append("the recorder's declared publishers")
+        unseen = [name for name, alive in self._alive.items() if not alive and (
+            name in self._awaited or self.count_publishers(topics.alive_topic(name)))]
+        if unseen:
+            blockers.append(f"participants not yet alive: {', '.join(unseen)}")
+        return blockers
 
     @property
     def rejected_commands(self) -> int:

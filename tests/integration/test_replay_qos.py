@@ -102,10 +102,13 @@ def test_wait_subscribers_delivers_every_state_to_a_depth_10_reader(
         bag: Path, ros_domain: int, pace: list[str], shown: str) -> None:
     """A plain rclpy subscriber with QoS depth 10 (reliable, volatile) spun in this process
     receives all 401 states, byte for byte, from `pkm replay --wait-subscribers 1` in another
-    process, at rate 0.1 and as fast as possible (the issue's 282 and 45 of 401)."""
+    process, at rate 0.1 and as fast as possible (the issue's 282 and 45 of 401). It takes
+    each as it arrives (an EventsExecutor: a SingleThreadedExecutor's one callback per spin
+    fell more than its depth of 10 behind on a loaded CI machine, which the README says
+    loses messages)."""
     import rclpy
     from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.experimental import EventsExecutor
     from rclpy.node import Node
     from rclpy.qos import QoSProfile
 
@@ -118,7 +121,7 @@ def test_wait_subscribers_delivers_every_state_to_a_depth_10_reader(
     received: list[bytes] = []
     node.create_subscription(convert.JointState, ENCODER_STATE, received.append,
                              QoSProfile(depth=10), raw=True)
-    executor = SingleThreadedExecutor(context=context)
+    executor = EventsExecutor(context=context)
     executor.add_node(node)
     try:
         replay = subprocess.Popen([*PKM, "replay", str(bag), *pace, "--wait-subscribers", "1"],

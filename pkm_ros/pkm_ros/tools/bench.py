@@ -188,13 +188,14 @@ def run_realtime_bench(duration_s: float = 0.5, rates_hz: tuple[float, ...] | No
 
 
 def _realtime_figures(result: Any, n_steps: int) -> dict[str, Any]:
+    from pkm_ros.tools.report import state_arrivals
+
     timing = result.timing or {}
     nan = float("nan")
     cycles = timing.get("cycles", 0)
     command = timing.get("topics", {}).get("command", {})
     received = command.get("received", 0)
-    states = [arrivals for topic, arrivals in timing.get("topics", {}).items()
-              if topic.endswith(": state")]
+    states = state_arrivals(timing)
     states_received = sum(s["received"] for s in states)
     states_sent = states_received + sum(s["lost"] for s in states)
     outcome = "ok" if result.ok else result.message

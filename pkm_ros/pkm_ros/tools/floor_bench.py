@@ -45,7 +45,7 @@ def _echo_node(context, name: str):
     publisher = node.create_publisher(convert.JointState, ANSWER_TOPIC, qos.LOOP)
     node.create_subscription(convert.JointState, STATE_TOPIC, publisher.publish, qos.LOOP,
                              raw=True)
-    return node, publisher
+    return node
 
 
 def _plant_loop(spin_once: Callable[[float], None], publisher, answers: list[int],
@@ -103,7 +103,7 @@ def round_trip_floor_us(layout: str, round_trips: int = 2000) -> float:
         executor.add_node(plant)
         echo = child = None
         if layout == "composed":
-            echo, _ = _echo_node(context, "floor_echo")
+            echo = _echo_node(context, "floor_echo")
             executor.add_node(echo)
         else:
             child = subprocess.Popen([sys.executable, "-m", "pkm_ros.tools.floor_bench", "echo"],
@@ -136,7 +136,7 @@ def _echo_main() -> int:
 
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
     with ros_context() as context:
-        node, _ = _echo_node(context, "floor_echo")
+        node = _echo_node(context, "floor_echo")
         executor = EventsExecutor(context=context)
         executor.add_node(node)
         try:

@@ -340,12 +340,17 @@ def report(bag: Path, metrics_json: Path | None = None, plot: Path | None = None
     return 1 if level not in (None, "OK") or recording_errors or commanded == 0 else 0
 
 
+def state_arrivals(timing: dict[str, Any]) -> list[dict[str, Any]]:
+    """The controllers' encoder-state arrival classes in a run's timing (``NAME: state``)."""
+    return [arrivals for topic, arrivals in timing.get("topics", {}).items()
+            if topic.endswith(": state")]
+
+
 def timing_figures(timing: dict[str, Any]) -> dict[str, Any]:
     """The headline figures of a real-time run's statistics (`TimingStats.summary`), flat:
     what `pkm compare` sets beside the tracking metrics."""
     command = timing.get("topics", {}).get("command", {})
-    states = [arrivals for topic, arrivals in timing.get("topics", {}).items()
-              if topic.endswith(": state")]
+    states = state_arrivals(timing)
     return {"miss_rate": timing["miss_rate"], "missed_cycles": timing["missed_cycles"],
             "wakeup_latency_p99_us": timing["wakeup_latency"]["p99_us"],
             "execution_time_p99_us": timing["execution_time"]["p99_us"],
